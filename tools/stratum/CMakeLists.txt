@@ -1,0 +1,23 @@
+# The `stratum` driver: CLI, case files, scenarios, VTK/HDF5 output. It composes the three libraries.
+# Everything but main.cpp goes into stratum_driver so that tests/driver can link the same code.
+find_package(PkgConfig REQUIRED)
+# Debian's hdf5.pc points at the OpenMPI flavour (pulled in by VTK); the issue asks for serial HDF5.
+pkg_check_modules(HDF5_SERIAL REQUIRED IMPORTED_TARGET hdf5-serial)
+find_package(VTK 9 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
+find_package(tomlplusplus 3 REQUIRED)
+find_package(CLI11 2 REQUIRED CONFIG)
+
+file(GLOB STRATUM_DRIVER_SOURCES CONFIGURE_DEPENDS *.cpp)
+list(REMOVE_ITEM STRATUM_DRIVER_SOURCES "${CMAKE_CURRENT_SOURCE_DIR}/main.cpp")
+add_library(stratum_driver STATIC ${STRATUM_DRIVER_SOURCES})
+target_include_directories(stratum_driver PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(stratum_driver PUBLIC STRATUM_VERSION="${PROJECT_VERSION}"
+                           STRATUM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(stratum_driver PUBLIC stratum::dem stratum::continuum stratum::coupling
+                      PkgConfig::HDF5_SERIAL ${VTK_LIBRARIES} tomlplusplus::tomlplusplus
+                      PRIVATE stratum_warnings)
+target_link_libraries(stratum_driver PUBLIC CLI11::CLI11)
+
+add_executable(stratum main.cpp)
+target_link_libraries(stratum PRIVATE stratum_driver stratum_warnings)
+vtk_module_autoinit(TARGETS stratum_driver stratum MODULES ${VTK_LIBRARIES})

@@ -1,0 +1,33 @@
+#include "commands.hpp"
+
+#include <functional>
+#include <map>
+#include <stdexcept>
+#include <string>
+
+namespace stratum::driver {
+
+// Subcommand registration functions, one per command file; each stores its action in the table.
+
+namespace {
+std::map<std::string, std::function<int()>>& actions() {
+  static std::map<std::string, std::function<int()>> table;
+  return table;
+}
+} // namespace
+
+void register_commands(CLI::App& app) {
+  (void)app;
+}
+
+int run_selected_command(CLI::App& app) {
+  for (auto* sub : app.get_subcommands()) {
+    auto it = actions().find(sub->get_name());
+    if (it != actions().end() && it->second) {
+      return it->second();
+    }
+  }
+  throw std::runtime_error("no subcommand selected");
+}
+
+} // namespace stratum::driver
