@@ -8,6 +8,7 @@
 namespace stratum::driver {
 
 // Subcommand registration functions, one per command file; each stores its action in the table.
+void register_run_command(CLI::App& app, std::function<int()>& action);
 
 namespace {
 std::map<std::string, std::function<int()>>& actions() {
@@ -17,7 +18,7 @@ std::map<std::string, std::function<int()>>& actions() {
 } // namespace
 
 void register_commands(CLI::App& app) {
-  (void)app;
+  register_run_command(app, actions()["run"]);
 }
 
 int run_selected_command(CLI::App& app) {

@@ -1,0 +1,45 @@
+// `stratum run CASE.toml [--out DIR] [--set key=value]... [--restart FILE] [--quiet] [--threads N]`
+// Loads the case, applies the overrides, hands it to the scenario of its `kind`.
+#include "case_file.hpp"
+#include "scenario.hpp"
+
+#include <CLI/CLI.hpp>
+#include <omp.h>
+
+#include <functional>
+#include <memory>
+
+namespace stratum::driver {
+
+void register_run_command(CLI::App& app, std::function<int()>& action) {
+  auto opts = std::make_shared<RunOptions>();
+  auto out = std::make_shared<std::string>();
+  auto restart = std::make_shared<std::string>();
+  CLI::App* cmd = app.add_subcommand("run", "Run a case file (kind = brazilian, ucs, sweep, tunnel, "
+                                            "elastic_hole, ...)");
+  cmd->add_option("case", opts->case_file, "case file (TOML)")->required();
+  cmd->add_option("--out", *out, "output directory (default: out/<case name>)");
+  cmd->add_option("--set", opts->overrides, "override a case key: key.path=value (repeatable)");
+  cmd->add_option("--restart", *restart, "continue from a checkpoint file");
+  cmd->add_flag("--allow-changed-case", opts->allow_changed_case,
+                "with --restart: accept a case that differs from the checkpoint's");
+  cmd->add_flag("--quiet", opts->quiet, "no progress lines");
+  cmd->add_option("--threads", opts->threads, "OpenMP threads (default: all cores)")
+      ->check(CLI::NonNegativeNumber);
+  action = [opts, out, restart]() {
+    RunOptions o = *opts;
+    o.out_dir = out->empty() ? std::filesystem::path("out") / o.case_file.stem()
+                             : std::filesystem::path(*out);
+    if (!restart->empty()) {
+      o.restart = *restart;
+    }
+    if (o.threads > 0) {
+      omp_set_num_threads(o.threads);
+    }
+    Case c = Case::load(o.case_file, o.overrides);
+    const Scenario& s = scenario_for(c);
+    return s.run(c, o);
+  };
+}
+
+} // namespace stratum::driver

@@ -1,0 +1,46 @@
+#include "scenario.hpp"
+
+#include "atomic_file.hpp"
+
+#include <sstream>
+
+namespace stratum::driver {
+
+// One factory per scenario file (tools/stratum/scenario_<kind>.cpp).
+
+const std::vector<Scenario>& all_scenarios() {
+  static const std::vector<Scenario> list = [] {
+    std::vector<Scenario> v;
+    return v;
+  }();
+  return list;
+}
+
+const Scenario* find_scenario(const std::string& kind) {
+  for (const auto& s : all_scenarios()) {
+    if (s.kind == kind) {
+      return &s;
+    }
+  }
+  return nullptr;
+}
+
+const Scenario& scenario_for(Case& c) {
+  std::vector<std::string> kinds;
+  for (const auto& s : all_scenarios()) {
+    kinds.push_back(s.kind);
+  }
+  const std::string kind = c.string("kind", std::nullopt, kinds);
+  const Scenario* s = find_scenario(kind);
+  if (s == nullptr) {
+    c.fail("kind", "unknown scenario kind");
+  }
+  return *s;
+}
+
+void prepare_output_dir(const Case& c, const RunOptions& options) {
+  std::filesystem::create_directories(options.out_dir);
+  write_file_atomically(options.out_dir / "resolved_case.toml", c.resolved_toml());
+}
+
+} // namespace stratum::driver
