@@ -3,11 +3,12 @@
 //
 // Every value a scenario uses is read through Case, which records the key as used and fills the
 // default into the resolved case. Errors name the file, the line, the key path, the value and the
-// reason, e.g.  "cases/brazilian/base.toml:12: rock.flat_joint.tensile_strength = -5 MPa: must be > 0".
-// Case::finish() rejects every key that no scenario read (unknown keys, typos). Scenarios read and
-// validate all their inputs before they create any output (nothing is written on error).
+// reason, e.g.  "cases/brazilian/base.toml:12: rock.flat_joint.tensile_strength = -5 MPa: must be >
+// 0". Case::finish() rejects every key that no scenario read (unknown keys, typos). Scenarios read
+// and validate all their inputs before they create any output (nothing is written on error).
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -41,6 +42,22 @@ enum class Dim {
 /// Throws std::invalid_argument with the reason (unknown unit, unit of the wrong dimension, ...).
 double parse_quantity(std::string_view text, Dim dim);
 
+/// The quantity and the unit it was written in: value_si = number * factor (factor 1 for a bare
+/// number). Used to state range errors in the user's own unit. Throws like parse_quantity().
+struct ParsedQuantity {
+  double value_si = 0.0;
+  double factor = 1.0;
+  std::string unit; ///< as written, empty for a bare number
+};
+ParsedQuantity parse_quantity_with_unit(std::string_view text, Dim dim);
+
+/// "stress", "length", ... for messages.
+std::string_view dim_name(Dim dim);
+/// The SI unit of a dimension as written in messages ("Pa", "m", "rad", "1" for dimensionless).
+std::string_view si_unit(Dim dim);
+/// Every unit accepted for a dimension, comma separated, for messages and docs.
+std::string accepted_units(Dim dim);
+
 /// A user input error: what() is the full "file:line: key = value: reason" message.
 class CaseError : public std::runtime_error {
 public:
@@ -61,9 +78,10 @@ struct Range {
 
 class Case {
 public:
-  /// Loads and parses a TOML file, then applies overrides of the form "key.path=value" (the value is
-  /// parsed as TOML, or taken as a string when that fails). Throws CaseError.
-  static Case load(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});
+  /// Loads and parses a TOML file, then applies overrides of the form "key.path=value" (the value
+  /// is parsed as TOML, or taken as a string when that fails). Throws CaseError.
+  static Case load(const std::filesystem::path& file,
+                   const std::vector<std::string>& overrides = {});
   /// Parses TOML text (tests, generated cases); `name` stands for the file in messages.
   static Case from_string(std::string_view text, std::string name,
                           const std::vector<std::string>& overrides = {});
@@ -85,16 +103,26 @@ public:
                                     Range range = {});
   std::int64_t integer(std::string_view key, std::optional<std::int64_t> default_value = {},
                        std::int64_t lo = INT64_MIN, std::int64_t hi = INT64_MAX);
+  /// A list of integers (e.g. seeds), each within [lo, hi]; a single integer is a list of one.
+  std::vector<std::int64_t>
+  integer_list(std::string_view key, std::optional<std::vector<std::int64_t>> default_value = {},
+               std::int64_t lo = INT64_MIN, std::int64_t hi = INT64_MAX);
   bool boolean(std::string_view key, std::optional<bool> default_value = {});
   /// A string; when `choices` is not empty the value must be one of them.
   std::string string(std::string_view key, std::optional<std::string> default_value = {},
                      const std::vector<std::string>& choices = {});
   /// Names of the sub-tables/keys directly under a table key (in file order).
   std::vector<std::string> keys_under(std::string_view table_key) const;
+  /// Marks a key or a whole table as deliberately not read (e.g. the rocks of a library that this
+  /// run does not use), so finish() does not call it unknown. Absent keys are ignored.
+  void skip(std::string_view key);
+  /// "file:line" of a key, "file (--set key=value)" for an override, "file" when absent.
+  std::string location(std::string_view key) const;
 
   /// Throws CaseError naming file, line, key and reason.
   [[noreturn]] void fail(std::string_view key, std::string_view reason) const;
-  /// Throws CaseError for the first key that was never read ("unknown key").
+  /// Throws CaseError for the first key that was never read ("unknown key"), suggesting the
+  /// closest key that was read when one is near (a typo).
   void finish() const;
   /// The resolved case: the file's values plus every default that was used, as TOML text.
   std::string resolved_toml() const;
@@ -102,7 +130,7 @@ public:
 private:
   Case();
   struct Impl;
-  Impl* impl_;
+  std::unique_ptr<Impl> impl_;
 };
 
 } // namespace stratum::driver

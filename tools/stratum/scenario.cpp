@@ -7,10 +7,12 @@
 namespace stratum::driver {
 
 // One factory per scenario file (tools/stratum/scenario_<kind>.cpp).
+Scenario make_elastic_hole_scenario(); // scenario_elastic_hole.cpp
 
 const std::vector<Scenario>& all_scenarios() {
   static const std::vector<Scenario> list = [] {
     std::vector<Scenario> v;
+    v.push_back(make_elastic_hole_scenario());
     return v;
   }();
   return list;
