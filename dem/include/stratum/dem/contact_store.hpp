@@ -1,0 +1,199 @@
+#pragma once
+// Persistent contact storage shared by all contact models (issue 2 "DEM core"; STYLE "Data and hot
+// loops"). A contact model's contacts live in one *batch* (a plain type, see the ContactBatch
+// concept below). Every batch holds a ContactPairs (stable ids + cached storage indices) plus its
+// own per-contact state as SoA; the simulation keeps a PairRegistry that says which batch holds a
+// pair, so a pair is never in two batches and its history survives neighbour rebuilds and
+// re-sorting.
+#include "stratum/dem/contact_kernel.hpp"
+#include "stratum/dem/particles.hpp"
+
+#include <algorithm>
+#include <array>
+#include <concepts>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string_view>
+#include <unordered_map>
+#include <vector>
+
+namespace stratum::dem {
+
+/// Key of an unordered pair of stable ids: (id_lo << 32) | id_hi.
+using PairKey = std::uint64_t;
+
+inline PairKey make_pair_key(std::uint32_t id_a, std::uint32_t id_b) {
+  const std::uint32_t lo = std::min(id_a, id_b), hi = std::max(id_a, id_b);
+  return (static_cast<PairKey>(lo) << 32) | hi;
+}
+inline std::uint32_t pair_key_lo(PairKey k) {
+  return static_cast<std::uint32_t>(k >> 32);
+}
+inline std::uint32_t pair_key_hi(PairKey k) {
+  return static_cast<std::uint32_t>(k & 0xffffffffu);
+}
+
+/// Where a pair lives: batch index in the simulation's batch list (0 = linear) and slot in it.
+struct PairSlot {
+  std::uint32_t batch = 0;
+  std::uint32_t slot = 0;
+};
+
+/// Which batch holds each ball-ball contact, keyed by stable-id pair. Maintained by the simulation
+/// (neighbour rebuild, installation through Simulation::install_contact, erasure); consulted only
+/// at rebuilds and installations, never in the per-step force loop.
+class PairRegistry {
+public:
+  const PairSlot* find(PairKey k) const {
+    auto it = map_.find(k);
+    return it == map_.end() ? nullptr : &it->second;
+  }
+  void set(PairKey k, PairSlot s) { map_[k] = s; }
+  void erase(PairKey k) { map_.erase(k); }
+  std::size_t size() const { return map_.size(); }
+  void clear() { map_.clear(); }
+  void reserve(std::size_t n) { map_.reserve(n); }
+  template <class F> void for_each(F&& f) const {
+    for (const auto& [k, s] : map_)
+      f(k, s);
+  }
+
+private:
+  std::unordered_map<PairKey, PairSlot> map_;
+};
+
+/// The pair part of a batch: piece 1 = smaller stable id (spec "Sign conventions").
+/// id1/id2 are stable ids; i1/i2 are storage indices, refreshed by the simulation after every
+/// re-sort (a batch must not cache storage indices anywhere else).
+struct ContactPairs {
+  std::vector<std::uint32_t> id1, id2; ///< stable ids, id1 < id2
+  std::vector<std::uint32_t> i1, i2;   ///< storage indices of id1, id2
+  /// Set erase_flag[c] = 1 during update() to ask the simulation to delete contact c after this
+  /// step's forces are gathered (e.g. a broken flat joint opened beyond its gap, spec §3.7); also
+  /// set any_erase = true. The simulation then calls the batch's keep_only() and clears the flags.
+  std::vector<std::uint8_t> erase_flag;
+  bool any_erase = false;
+
+  std::size_t size() const { return id1.size(); }
+  void push_back(std::uint32_t a_id1, std::uint32_t a_id2, std::uint32_t a_i1, std::uint32_t a_i2) {
+    id1.push_back(a_id1);
+    id2.push_back(a_id2);
+    i1.push_back(a_i1);
+    i2.push_back(a_i2);
+    erase_flag.push_back(0);
+  }
+  PairKey key(std::size_t c) const { return make_pair_key(id1[c], id2[c]); }
+  void clear() {
+    id1.clear(), id2.clear(), i1.clear(), i2.clear(), erase_flag.clear();
+    any_erase = false;
+  }
+};
+
+/// Keeps v[keep[0]], v[keep[1]], ... in that order (keep is increasing). For batch compaction.
+template <class T> void keep_only(std::vector<T>& v, std::span<const std::uint32_t> keep) {
+  for (std::size_t k = 0; k < keep.size(); ++k)
+    v[k] = v[keep[k]];
+  v.resize(keep.size());
+}
+inline void keep_only(ContactPairs& p, std::span<const std::uint32_t> keep) {
+  keep_only(p.id1, keep), keep_only(p.id2, keep), keep_only(p.i1, keep), keep_only(p.i2, keep);
+  keep_only(p.erase_flag, keep);
+  std::fill(p.erase_flag.begin(), p.erase_flag.end(), std::uint8_t{0});
+  p.any_erase = false;
+}
+
+/// Per-contact output slice of one batch: store(c, ...) records contact c's ContactForce (force
+/// on piece 2 [N/m], moments with lever arms on 1 and 2 [N m/m]; contact_kernel.hpp). The four
+/// values of a contact are stored together (fx, fy, m1, m2) so that the per-particle gather reads
+/// one cache line per contact.
+struct ForceSpan {
+  double* data; ///< 4 doubles per contact
+  std::size_t n;
+  void store(std::size_t c, double fx, double fy, double m1, double m2) const {
+    double* f = data + 4 * c;
+    f[0] = fx, f[1] = fy, f[2] = m1, f[3] = m2;
+  }
+  void store(std::size_t c, const ContactForce& f) const { store(c, f.fx, f.fy, f.m1, f.m2); }
+};
+
+/// Per-contact timestep stiffnesses (spec §1.4): normal K_n [N/m/m], shear K_s [N/m/m], bending
+/// K_b [N m/rad/m] (0 for models without a contact couple).
+struct StiffnessSpan {
+  double* kn;
+  double* ks;
+  double* kb;
+  std::size_t n;
+};
+
+/// Energy terms a batch reports from one update() call (issue 2 "Energy bookkeeping").
+struct BatchEnergy {
+  double strain = 0.0;   ///< elastic energy stored in the batch's contacts after the update [J/m]
+  double friction = 0.0; ///< energy dissipated by slip (and breakage) during this update [J/m]
+};
+
+/// What a batch update may use besides particles and dt.
+struct UpdateContext {
+  int n_threads = 1;        ///< OpenMP threads; results must not depend on it
+  bool track_energy = true; ///< fill BatchEnergy (may be skipped for speed when false)
+  std::uint64_t step = 0;   ///< current step number (for event logs)
+  double time = 0.0;        ///< current time [s]
+};
+
+/// A new ball-ball pair handed to a batch (by the neighbour search's policy or by installation).
+struct NewPair {
+  std::uint32_t id1, id2; ///< stable ids, id1 < id2
+  std::uint32_t i1, i2;   ///< storage indices
+  double gap;             ///< |x2 - x1| - (r1 + r2) at the time of creation [m]
+};
+
+/// Deterministic parallel sum over fixed blocks: f(begin, end, acc) adds into acc[0..N-1] for the
+/// contacts/particles [begin, end); blocks have a fixed size independent of the thread count, and
+/// the block partial sums are added in block order, so the totals are bitwise the same for any
+/// thread count (issue 2 "Parallel ... deterministic").
+template <std::size_t N, class F>
+std::array<double, N> block_sum(std::size_t n, int n_threads, F&& f) {
+  // 256: enough blocks to balance the threads; the size is fixed, so sums do not depend on them.
+  constexpr std::size_t block = 256;
+  const std::size_t n_blocks = (n + block - 1) / block;
+  std::vector<std::array<double, N>> partial(n_blocks);
+#pragma omp parallel for num_threads(n_threads) schedule(static)
+  for (std::size_t b = 0; b < n_blocks; ++b) {
+    std::array<double, N> acc{};
+    const std::size_t begin = b * block, end = std::min(n, begin + block);
+    f(begin, end, acc.data());
+    partial[b] = acc;
+  }
+  std::array<double, N> total{};
+  for (const auto& p : partial)
+    for (std::size_t k = 0; k < N; ++k)
+      total[k] += p[k];
+  return total;
+}
+
+/// What a contact-model batch provides (a plain type: no virtual calls; the simulation calls each
+/// member once per step for the whole batch):
+///  - `static constexpr std::string_view keyword` (the model keyword, e.g. "flat_joint");
+///  - `ContactPairs pairs` (public member);
+///  - `void update(const ParticleStore&, double dt, const UpdateContext&, ForceSpan, BatchEnergy&)`
+///    computes every contact's ContactForce from a PairKinematics (piece 1 = pairs.i1) and stores
+///    it with ForceSpan::store(c, ...), for *all* c < pairs.size() (zero force for open contacts);
+///  - `void stiffness(const ParticleStore&, StiffnessSpan) const` fills per-contact K_n, K_s, K_b;
+///  - `void add_contact(const NewPair&, const ParticleStore&)` appends a contact (pairs.push_back +
+///    its own state);
+///  - `void keep_only(std::span<const std::uint32_t> keep)` compacts pairs and state (use the
+///    keep_only helpers above).
+template <class B>
+concept ContactBatch = requires(B b, const B cb, const ParticleStore& p, double dt,
+                                const UpdateContext& ctx, ForceSpan f, StiffnessSpan s,
+                                BatchEnergy& e, const NewPair& np,
+                                std::span<const std::uint32_t> keep) {
+  { B::keyword } -> std::convertible_to<std::string_view>;
+  { b.pairs } -> std::convertible_to<ContactPairs&>;
+  b.update(p, dt, ctx, f, e);
+  cb.stiffness(p, s);
+  b.add_contact(np, p);
+  b.keep_only(keep);
+};
+
+} // namespace stratum::dem

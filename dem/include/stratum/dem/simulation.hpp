@@ -1,0 +1,501 @@
+#pragma once
+// The DEM step loop (spec dem.md §1.2 leapfrog, §1.3 local damping, §1.4 timestep, §11b).
+//
+// HOW TO ADD A CONTACT MODEL. Write a batch type that satisfies ContactBatch (contact_store.hpp):
+// parameters + per-contact state as SoA + one update() over the whole batch that builds a
+// PairKinematics per contact (piece 1 = pairs.i1 = the smaller stable id) and stores a
+// ContactForce. Then name it in the simulation type:
+//     using RockSimulation = Simulation<FlatJointBatch, SmoothJointBatch>;
+// The batch list is a compile-time std::tuple (LinearBatch is always batch 0), so there is no
+// virtual call per contact and no central dispatch to edit. Contacts enter a batch
+//   - by installation: sim.install_contact<FlatJointBatch>(id_a, id_b) (after packing; moves the
+//     pair out of whatever batch held it), then set its state through the returned slot;
+//   - from the neighbour search: a pair that first comes within the Verlet skin goes to the linear
+//     batch unless the NewPairPolicy (called once per new pair, not per step) returns the index of
+//     another batch (Simulation::batch_index<SmoothJointBatch>()).
+// They leave a batch when the batch sets pairs.erase_flag[c] (and pairs.any_erase) in update(); the
+// simulation deletes them after the step's gather. Linear pairs are re-made at every neighbour
+// rebuild (history carried over by stable-id key); pairs of other batches persist until erased.
+//
+// One step (step()):
+//   pre-step hooks -> neighbour rebuild if any particle moved or grew more than skin/2 (then maybe
+//   re-sort particles in Morton order of their cells) -> timestep update (every timestep_interval
+//   steps and after every rebuild, from every batch's stiffness()) -> every batch's update() into
+//   per-contact force arrays, wall contacts -> per-particle gather in a fixed order (CSR) ->
+//   erasures -> leapfrog with local damping -> walls move -> post-step hooks.
+// Results are bitwise identical for any OpenMP thread count: per-contact work is independent, the
+// gather sums each particle's contacts in a fixed order, and every reduction uses block_sum.
+#include "stratum/dem/contact_store.hpp"
+#include "stratum/dem/models/linear.hpp"
+#include "stratum/dem/particles.hpp"
+#include "stratum/dem/walls.hpp"
+
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <tuple>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+namespace stratum::dem {
+
+struct SimulationSettings {
+  double local_damping =
+      0.7; ///< PFC local damping alpha in [0, 1), translation and rotation (§1.3)
+  double safety_factor = 0.8;    ///< S in (0, 1], dt = S min_i dt_i (§1.4)
+  double timestep = 0.0;         ///< fixed timestep [s]; 0 = automatic (§1.4)
+  int timestep_interval = 100;   ///< steps between automatic timestep updates
+  double timestep_growth = 1.05; ///< max growth factor of the automatic dt per update (YADE)
+  /// Density scaling target dt [s] (§1.5, genesis phases only): 0 = off; > 0 scales each body's
+  /// inertial mass so that the automatic timestep equals this value.
+  double density_scaling_timestep = 0.0;
+  double skin = 0.0;        ///< Verlet skin [m]; 0 = 0.15 x mean radius at the first step
+  int resort_interval = 20; ///< re-sort particles every this many neighbour rebuilds (0 = never)
+  double gravity_x = 0.0, gravity_y = 0.0; ///< [m/s^2]
+  int n_threads = 1;                       ///< OpenMP threads (results do not depend on it)
+  bool track_energy = true;                ///< energy bookkeeping every step
+  /// A particle that moves more than this fraction of its radius in one step stops the run
+  /// ("exploding" dynamics, issue 2 "Bad input").
+  double max_step_displacement = 0.5;
+
+  /// Throws InvalidParameter naming the field for any value out of range.
+  void validate() const;
+};
+
+/// Energy bookkeeping [J/m] (issue 2). balance() stays constant up to O(dt^2) in a correct run:
+/// kinetic + strain + friction + damping - boundary.
+struct EnergyBudget {
+  double kinetic = 0.0;  ///< sum m v_- . v_+ / 2 + I w_- w_+ / 2 (time-centred leapfrog form)
+  double strain = 0.0;   ///< elastic energy stored in all contacts (ball-ball and ball-wall)
+  double friction = 0.0; ///< cumulative slip (and bond-break) dissipation
+  double damping = 0.0;  ///< cumulative local-damping dissipation
+  double boundary = 0.0; ///< cumulative work done on the particles by walls, applied loads, gravity
+  double balance() const { return kinetic + strain + friction + damping - boundary; }
+};
+
+/// Measurement region for the stress sigma = (1/A) sum_c F_c (x) l_c (issue 2; spec §11b).
+struct StressRegion {
+  enum class Kind { circle, rectangle } kind = Kind::circle;
+  double cx = 0, cy = 0, radius = 0;
+  double xmin = 0, xmax = 0, ymin = 0, ymax = 0;
+  static StressRegion circle(double cx, double cy, double r);
+  static StressRegion rectangle(double xmin, double ymin, double xmax, double ymax);
+  double area() const;
+  bool contains(double x, double y) const;
+};
+
+/// 2D stress tensor [Pa], compression positive (spec "Sign conventions").
+struct Stress2D {
+  double xx = 0, xy = 0, yx = 0, yy = 0;
+};
+
+/// Thrown when a run goes wrong (NaN state, exploding dynamics); the message names the step and
+/// the particle.
+class SimulationError : public std::runtime_error {
+public:
+  using std::runtime_error::runtime_error;
+};
+
+/// A ball-ball pair within the Verlet range, as found by the neighbour search.
+struct CandidatePair {
+  std::uint32_t i1, i2; ///< storage indices, piece 1 = smaller stable id
+  double gap;           ///< [m]
+};
+
+/// The non-template part of the simulation: particles, walls, neighbour search, gather,
+/// integration, timestep, energy, stress. Simulation<...> adds the batch list.
+class SimulationCore {
+public:
+  explicit SimulationCore(SimulationSettings settings = {});
+  virtual ~SimulationCore() = default;
+  SimulationCore(const SimulationCore&) = delete;
+  SimulationCore& operator=(const SimulationCore&) = delete;
+
+  ParticleStore& particles() { return particles_; }
+  const ParticleStore& particles() const { return particles_; }
+  WallSet& walls() { return walls_; }
+  const WallSet& walls() const { return walls_; }
+  /// Settings may be changed between steps; they are validated at the next step.
+  SimulationSettings& settings() { return settings_; }
+  const SimulationSettings& settings() const { return settings_; }
+  const PairRegistry& registry() const { return registry_; }
+
+  double time() const { return time_; }
+  std::uint64_t step_count() const { return step_; }
+  /// The timestep used by the last step (or to be used by the next one) [s].
+  double timestep() const { return dt_; }
+  const EnergyBudget& energy() const { return energy_; }
+
+  /// Total number of ball-ball contacts in all batches (open or touching) and of wall contacts.
+  std::size_t n_pairs() const { return n_pair_contacts_; }
+  std::size_t n_wall_pairs() const { return wall_.i.size(); }
+  /// Contacts (ball-ball + ball-wall) that carried a non-zero force in the last step.
+  std::size_t n_active_contacts() const;
+  /// Verlet-list rebuilds so far.
+  std::size_t n_rebuilds() const { return n_rebuilds_; }
+  /// Ask for a neighbour rebuild at the next step (e.g. after moving particles by hand).
+  void request_rebuild() { force_rebuild_ = true; }
+
+  /// sigma = (1/A) sum F2 (x) (x2 - x1) over ball-ball contacts whose contact point lies in the
+  /// region, plus ball-wall contacts with F (on the ball) (x) (x_ball - x_c); last step's forces.
+  Stress2D measure_stress(const StressRegion& region) const;
+  /// sum_i |F_i + F_ext,i| / sum_c |F_c| of the last step (PFC-style unbalanced-force ratio, §1.6).
+  double unbalanced_force_ratio() const;
+
+  /// Force of the last step of contact `slot` of batch b (force on piece 2, moments on 1 and 2).
+  ContactForce contact_force(std::size_t b, std::size_t slot) const {
+    const double* f = cf_.data() + 4 * (offsets_[b] + slot);
+    return ContactForce{f[0], f[1], f[2], f[3]};
+  }
+  /// Force of the last step of wall contact k (force on the particle; see wall_contact_particle).
+  ContactForce wall_contact_force(std::size_t k) const {
+    const double* f = cf_.data() + 4 * (n_pair_contacts_ + k);
+    return ContactForce{f[0], f[1], f[2], f[3]};
+  }
+  /// Wall index and particle stable id of wall contact k.
+  std::size_t wall_contact_wall(std::size_t k) const { return wall_.wall[k]; }
+  std::uint32_t wall_contact_particle(std::size_t k) const { return wall_.id[k]; }
+
+protected:
+  // ---- called by Simulation<...> ----
+  void prepare_first_step_();
+  bool needs_rebuild_() const;
+  void find_candidate_pairs_(std::vector<CandidatePair>& out);
+  /// Re-sorts particles (Morton order of cells) if due; returns true if storage order changed.
+  bool maybe_resort_();
+  void refresh_indices_(ContactPairs& pairs) const;
+  void rebuild_wall_contacts_();
+  void finish_rebuild_();
+  /// Sets offsets and array sizes from the batch sizes and builds the per-particle gather lists.
+  void layout_(const std::vector<ContactPairs*>& views);
+  /// Computes dt from the global stiffness arrays (filled by the batches' stiffness()).
+  void update_timestep_();
+  void compute_wall_forces_(const UpdateContext& ctx, BatchEnergy& energy);
+  void gather_();
+  /// Leapfrog with local damping; with gather = true it first sums each particle's contact forces
+  /// (the same fixed order as gather_), fusing the two passes over the particles.
+  void integrate_(bool gather);
+  void finish_step_();
+  UpdateContext context_() const;
+
+  SimulationSettings settings_;
+  ParticleStore particles_;
+  WallSet walls_;
+  PairRegistry registry_;
+  std::vector<ContactPairs*> views_; ///< pairs of every batch, batch order (set by layout_)
+
+  // global per-contact arrays: batches in order, then wall contacts
+  std::vector<std::size_t> offsets_;
+  std::size_t n_pair_contacts_ = 0;
+  std::vector<double> cf_; ///< 4 per contact: fx, fy (on piece 2), m1, m2
+  std::size_t n_total_contacts_ = 0;
+  std::vector<double> ckn_, cks_, ckb_;
+  // per-particle gather lists (CSR): entry = 2 * global contact + side (0 = piece 1, 1 = piece 2),
+  // so that the moment of the entry is cf_[2 * entry + 2]
+  std::vector<std::uint32_t> gather_start_, gather_entry_;
+  bool layout_dirty_ = true;
+
+  // ball-wall contacts (SoA), rebuilt at neighbour rebuilds with history carried over
+  struct WallContacts {
+    std::vector<std::uint32_t> wall, i, id;
+    std::vector<double> shear_force;
+  } wall_;
+
+  // neighbour search state
+  std::vector<double> x_ref_, y_ref_, r_ref_;
+  std::vector<double> wall_ref_; ///< per wall: |displacement| + |radius change| since rebuild
+  double skin_ = 0.0;
+  double max_disp2_ = 0.0; ///< largest squared displacement since the rebuild (integrate_)
+  std::uint64_t radius_version_ref_ = 0; ///< particles' radius_version at the last rebuild
+  bool force_rebuild_ = true;
+  std::size_t n_rebuilds_ = 0;
+  double cell_size_ = 0.0;
+
+  double fallback_modulus_ = 0.0; ///< linear E*, bounds dt when no contact exists yet
+  double time_ = 0.0, dt_ = 0.0;
+  std::uint64_t step_ = 0;
+  bool started_ = false;
+  bool timestep_due_ = true;
+  std::uint64_t last_timestep_update_ = 0;
+  EnergyBudget energy_;
+  std::vector<std::array<double, 5>> part_; ///< integration block sums (kept to avoid reallocation)
+  double step_strain_ = 0.0, step_friction_ = 0.0;
+};
+
+template <ContactBatch... Extra> class Simulation : public SimulationCore {
+public:
+  using Batches = std::tuple<LinearBatch, Extra...>;
+  static constexpr std::size_t n_batches = 1 + sizeof...(Extra);
+  using Hook = std::function<void(Simulation&)>;
+  /// Returns the batch index for a pair that first appears in the Verlet list (0 = linear).
+  using NewPairPolicy = std::function<std::uint32_t(const NewPair&, const ParticleStore&)>;
+
+  explicit Simulation(SimulationSettings settings = {}) : SimulationCore(settings) {}
+
+  /// Index of batch type B in the list (LinearBatch = 0).
+  template <class B> static constexpr std::uint32_t batch_index() {
+    return index_of_<B, LinearBatch, Extra...>();
+  }
+  template <class B> B& batch() { return std::get<B>(batches_); }
+  template <class B> const B& batch() const { return std::get<B>(batches_); }
+  LinearBatch& linear() { return std::get<0>(batches_); }
+  const LinearBatch& linear() const { return std::get<0>(batches_); }
+  /// The linear model used for new ball-ball contacts (same as linear().model).
+  LinearModel& linear_model() { return linear().model; }
+
+  void set_new_pair_policy(NewPairPolicy policy) { policy_ = std::move(policy); }
+  void add_pre_step_hook(Hook h) { pre_hooks_.push_back(std::move(h)); }
+  void add_post_step_hook(Hook h) { post_hooks_.push_back(std::move(h)); }
+
+  /// Puts the pair (id_a, id_b) into batch B (removing it from the batch that held it) and returns
+  /// its slot in B, where the caller sets its per-contact state. Throws std::invalid_argument for
+  /// equal or unknown ids.
+  template <class B> std::uint32_t install_contact(std::uint32_t id_a, std::uint32_t id_b) {
+    const std::uint32_t n = static_cast<std::uint32_t>(particles_.size());
+    if (id_a == id_b || id_a >= n || id_b >= n)
+      throw std::invalid_argument("install_contact: invalid particle ids " + std::to_string(id_a) +
+                                  ", " + std::to_string(id_b));
+    const PairKey key = make_pair_key(id_a, id_b);
+    if (const PairSlot* old = registry_.find(key)) {
+      ContactPairs& op = *pair_views_()[old->batch];
+      op.erase_flag[old->slot] = 1;
+      op.any_erase = true;
+    }
+    NewPair np = new_pair_(key);
+    B& b = batch<B>();
+    b.add_contact(np, particles_);
+    const auto slot = static_cast<std::uint32_t>(b.pairs.size() - 1);
+    registry_.set(key, PairSlot{batch_index<B>(), slot});
+    layout_dirty_ = true;
+    timestep_due_ = true;
+    return slot;
+  }
+
+  /// One leapfrog step (see the top of this file).
+  void step() {
+    for (auto& h : pre_hooks_)
+      h(*this);
+    update_contacts_();
+    integrate_(true); // gathers each particle's contact forces, then advances it
+    apply_erasures_();
+    finish_step_();
+    for (auto& h : post_hooks_)
+      h(*this);
+  }
+
+  /// The force half of a step: neighbour rebuild if needed, timestep update if due, every batch's
+  /// update and the wall contacts, then the per-particle gather (particles().fx ...). Positions and
+  /// velocities are not advanced, but contact history is (shear increments use v dt), so call it
+  /// once per state: step() calls it; tests call it alone to evaluate forces of a given state.
+  void compute_forces() {
+    update_contacts_();
+    gather_();
+  }
+
+  void run(std::uint64_t n_steps) {
+    for (std::uint64_t s = 0; s < n_steps; ++s)
+      step();
+  }
+
+  /// Reorders particle storage (new slot k holds old slot new_to_old[k]) and refreshes every
+  /// batch's cached storage indices; contact history is keyed by stable ids and is unaffected.
+  void permute_particles(const std::vector<std::uint32_t>& new_to_old) {
+    particles_.apply_permutation(new_to_old);
+    for_each_batch_([&](auto, auto& b) { refresh_indices_(b.pairs); });
+    force_rebuild_ = true;
+    layout_dirty_ = true;
+  }
+
+  /// Forces a neighbour rebuild now (normally automatic).
+  void rebuild_neighbours() {
+    if (!started_)
+      prepare_first_step_();
+    rebuild_neighbours_();
+    layout_(pair_views_());
+  }
+
+private:
+  void update_contacts_() {
+    if (!started_) {
+      linear().model.validate("linear");
+      prepare_first_step_();
+    }
+    if (needs_rebuild_())
+      rebuild_neighbours_();
+    apply_erasures_(); // from installations
+    if (layout_dirty_)
+      layout_(pair_views_());
+    if (timestep_due_) {
+      fallback_modulus_ = linear().model.effective_modulus;
+      collect_stiffness_();
+      update_timestep_();
+    }
+    const UpdateContext ctx = context_();
+    BatchEnergy total;
+    for_each_batch_([&](auto I, auto& b) {
+      const std::size_t off = offsets_[decltype(I)::value];
+      ForceSpan out{cf_.data() + 4 * off, b.pairs.size()};
+      BatchEnergy e;
+      b.update(particles_, dt_, ctx, out, e);
+      total.strain += e.strain;
+      total.friction += e.friction;
+    });
+    compute_wall_forces_(ctx, total);
+    step_strain_ = total.strain;
+    step_friction_ = total.friction;
+    energy_.strain = total.strain;
+  }
+
+  template <class B, class First, class... Rest> static constexpr std::uint32_t index_of_() {
+    if constexpr (std::is_same_v<B, First>)
+      return 0;
+    else
+      return 1 + index_of_<B, Rest...>();
+  }
+
+  template <class F> void for_each_batch_(F&& f) {
+    [&]<std::size_t... I>(std::index_sequence<I...>) {
+      (f(std::integral_constant<std::size_t, I>{}, std::get<I>(batches_)), ...);
+    }
+    (std::make_index_sequence<n_batches>{});
+  }
+
+  std::vector<ContactPairs*> pair_views_() {
+    std::vector<ContactPairs*> v;
+    v.reserve(n_batches);
+    for_each_batch_([&](auto, auto& b) { v.push_back(&b.pairs); });
+    return v;
+  }
+
+  NewPair new_pair_(PairKey key) const {
+    NewPair np{};
+    np.id1 = pair_key_lo(key);
+    np.id2 = pair_key_hi(key);
+    np.i1 = particles_.index_of(np.id1);
+    np.i2 = particles_.index_of(np.id2);
+    const double dx = particles_.x[np.i2] - particles_.x[np.i1];
+    const double dy = particles_.y[np.i2] - particles_.y[np.i1];
+    np.gap = std::sqrt(dx * dx + dy * dy) - particles_.radius[np.i1] - particles_.radius[np.i2];
+    return np;
+  }
+
+  void collect_stiffness_() {
+    const std::size_t total = n_total_contacts_;
+    for (auto* v : {&ckn_, &cks_, &ckb_})
+      v->assign(total, 0.0);
+    for_each_batch_([&](auto I, auto& b) {
+      const std::size_t off = offsets_[decltype(I)::value];
+      b.stiffness(particles_, StiffnessSpan{ckn_.data() + off, cks_.data() + off, ckb_.data() + off,
+                                            b.pairs.size()});
+    });
+  }
+
+  // Deletes flagged contacts of every batch: each erased slot is filled by the last contact
+  // (keep[k] >= k, as the keep_only helpers require), and the registry follows the moves.
+  void apply_erasures_() {
+    for_each_batch_([&](auto I, auto& b) {
+      constexpr std::uint32_t bi = decltype(I)::value;
+      ContactPairs& p = b.pairs;
+      if (!p.any_erase)
+        return;
+      auto forget = [&](std::size_t k) {
+        // keep the registry entry if the pair was re-installed in another batch
+        const PairKey key = p.key(k);
+        if (const PairSlot* s = registry_.find(key); s && s->batch == bi && s->slot == k)
+          registry_.erase(key);
+      };
+      std::vector<std::uint32_t> keep, moved;
+      keep.reserve(p.size());
+      std::size_t lo = 0, hi = p.size(); // invariant: keep.size() == lo
+      while (lo < hi) {
+        if (!p.erase_flag[lo]) {
+          keep.push_back(static_cast<std::uint32_t>(lo++));
+          continue;
+        }
+        forget(lo);
+        --hi;
+        while (hi > lo && p.erase_flag[hi])
+          forget(hi--);
+        if (hi == lo)
+          break;
+        keep.push_back(static_cast<std::uint32_t>(hi)); // the last live contact fills slot lo
+        moved.push_back(static_cast<std::uint32_t>(lo++));
+      }
+      b.keep_only(std::span<const std::uint32_t>(keep));
+      for (std::uint32_t k : moved)
+        registry_.set(p.key(k), PairSlot{bi, k});
+      layout_dirty_ = true;
+    });
+  }
+
+  void rebuild_neighbours_() {
+    if (maybe_resort_())
+      for_each_batch_([&](auto, auto& b) { refresh_indices_(b.pairs); });
+    std::vector<CandidatePair> cand;
+    find_candidate_pairs_(cand);
+    LinearBatch& lin = linear();
+    ContactPairs new_pairs;
+    std::vector<double> new_shear;
+    new_pairs.id1.reserve(cand.size());
+    new_shear.reserve(cand.size());
+    for (const CandidatePair& c : cand) {
+      const std::uint32_t id1 = particles_.id[c.i1], id2 = particles_.id[c.i2];
+      const PairKey key = make_pair_key(id1, id2);
+      const PairSlot* s = registry_.find(key);
+      if (s && s->batch != 0)
+        continue; // held by another batch, persists there
+      double fs = 0.0;
+      if (s) {
+        fs = lin.shear_force[s->slot];
+      } else if (policy_) {
+        const NewPair np{id1, id2, c.i1, c.i2, c.gap};
+        const std::uint32_t target = policy_(np, particles_);
+        if (target >= n_batches)
+          throw std::out_of_range("new-pair policy returned batch " + std::to_string(target) +
+                                  " of " + std::to_string(n_batches));
+        if (target != 0) {
+          for_each_batch_([&](auto I, auto& b) {
+            constexpr std::uint32_t bi = decltype(I)::value;
+            if constexpr (bi != 0) {
+              if (bi == target) {
+                b.add_contact(np, particles_);
+                registry_.set(key, PairSlot{bi, static_cast<std::uint32_t>(b.pairs.size() - 1)});
+              }
+            }
+          });
+          continue;
+        }
+      }
+      new_pairs.push_back(id1, id2, c.i1, c.i2);
+      new_shear.push_back(fs);
+    }
+    for (std::size_t k = 0; k < lin.pairs.size(); ++k) {
+      const PairKey key = lin.pairs.key(k);
+      if (const PairSlot* s = registry_.find(key); s && s->batch == 0)
+        registry_.erase(key);
+    }
+    for (std::size_t k = 0; k < new_pairs.size(); ++k)
+      registry_.set(new_pairs.key(k), PairSlot{0, static_cast<std::uint32_t>(k)});
+    lin.pairs = std::move(new_pairs);
+    lin.shear_force = std::move(new_shear);
+    rebuild_wall_contacts_();
+    finish_rebuild_();
+    layout_dirty_ = true;
+    timestep_due_ = true;
+  }
+
+  Batches batches_;
+  NewPairPolicy policy_;
+  std::vector<Hook> pre_hooks_, post_hooks_;
+};
+
+/// The linear-only simulation.
+using LinearSimulation = Simulation<>;
+
+} // namespace stratum::dem

@@ -1,0 +1,743 @@
+#include "stratum/dem/simulation.hpp"
+
+#include "stratum/dem/parameter_check.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <sstream>
+#include <unordered_map>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+namespace stratum::dem {
+
+void SimulationSettings::validate() const {
+  require_in_closed("simulation.local_damping [-]", local_damping, 0.0, 1.0);
+  if (!(local_damping < 1.0))
+    throw InvalidParameter("simulation.local_damping [-]", local_damping,
+                           "must be < 1 (alpha = 1 removes all acceleration)");
+  require_in_left_open("simulation.safety_factor [-]", safety_factor, 0.0, 1.0);
+  require_non_negative("simulation.timestep [s]", timestep);
+  if (timestep_interval < 1)
+    throw InvalidParameter("simulation.timestep_interval", timestep_interval, "must be >= 1");
+  if (!(timestep_growth >= 1.0) || !std::isfinite(timestep_growth))
+    throw InvalidParameter("simulation.timestep_growth [-]", timestep_growth,
+                           "must be finite and >= 1");
+  require_non_negative("simulation.density_scaling_timestep [s]", density_scaling_timestep);
+  require_non_negative("simulation.skin [m]", skin);
+  if (resort_interval < 0)
+    throw InvalidParameter("simulation.resort_interval", resort_interval, "must be >= 0");
+  require_finite("simulation.gravity_x [m/s^2]", gravity_x);
+  require_finite("simulation.gravity_y [m/s^2]", gravity_y);
+  if (n_threads < 1)
+    throw InvalidParameter("simulation.n_threads", n_threads, "must be >= 1");
+  require_positive("simulation.max_step_displacement [-]", max_step_displacement);
+}
+
+StressRegion StressRegion::circle(double cx, double cy, double r) {
+  require_finite("stress_region.cx [m]", cx);
+  require_finite("stress_region.cy [m]", cy);
+  require_positive("stress_region.radius [m]", r);
+  StressRegion s;
+  s.kind = Kind::circle;
+  s.cx = cx, s.cy = cy, s.radius = r;
+  return s;
+}
+
+StressRegion StressRegion::rectangle(double xmin, double ymin, double xmax, double ymax) {
+  require_positive("stress_region.width [m]", xmax - xmin);
+  require_positive("stress_region.height [m]", ymax - ymin);
+  StressRegion s;
+  s.kind = Kind::rectangle;
+  s.xmin = xmin, s.xmax = xmax, s.ymin = ymin, s.ymax = ymax;
+  return s;
+}
+
+double StressRegion::area() const {
+  return kind == Kind::circle ? std::numbers::pi * radius * radius : (xmax - xmin) * (ymax - ymin);
+}
+
+bool StressRegion::contains(double x, double y) const {
+  if (kind == Kind::circle)
+    return (x - cx) * (x - cx) + (y - cy) * (y - cy) < radius * radius;
+  return x >= xmin && x < xmax && y >= ymin && y < ymax;
+}
+
+SimulationCore::SimulationCore(SimulationSettings settings) : settings_(settings) {
+  settings_.validate();
+}
+
+UpdateContext SimulationCore::context_() const {
+  return UpdateContext{settings_.n_threads, settings_.track_energy, step_, time_};
+}
+
+void SimulationCore::prepare_first_step_() {
+  settings_.validate();
+  if (particles_.empty())
+    throw std::invalid_argument("simulation: no particles");
+  double sum_r = 0.0;
+  for (std::size_t i = 0; i < particles_.size(); ++i) {
+    const std::string tag = "particle " + std::to_string(particles_.id[i]);
+    require_finite(tag + ".x [m]", particles_.x[i]);
+    require_finite(tag + ".y [m]", particles_.y[i]);
+    require_finite(tag + ".vx [m/s]", particles_.vx[i]);
+    require_finite(tag + ".vy [m/s]", particles_.vy[i]);
+    require_finite(tag + ".omega [rad/s]", particles_.omega[i]);
+    require_positive(tag + ".radius [m]", particles_.radius[i]);
+    require_positive(tag + ".mass [kg/m]", particles_.mass[i]);
+    sum_r += particles_.radius[i];
+  }
+  // Default skin 0.15 mean radius: the Verlet list of a dense packing then holds ~1.2x the
+  // touching pairs (bench_dem), and a packing loaded at 1 %/ms strain rebuilds every ~100 steps.
+  skin_ = settings_.skin > 0.0 ? settings_.skin : 0.15 * sum_r / double(particles_.size());
+  started_ = true;
+  force_rebuild_ = true;
+  timestep_due_ = true;
+}
+
+bool SimulationCore::needs_rebuild_() const {
+  if (force_rebuild_ || x_ref_.size() != particles_.size() || wall_ref_.size() != 3 * walls_.size())
+    return true;
+  // The largest squared displacement since the rebuild is tracked by integrate_ (fused pass);
+  // radii change only through user code, so their growth is checked here.
+  const std::size_t n = particles_.size();
+  const ParticleStore& p = particles_;
+  double grow = 0.0;
+  if (particles_.radius_version() != radius_version_ref_) {
+    for (std::size_t i = 0; i < n; ++i)
+      grow = std::max(grow, p.radius[i] - r_ref_[i]);
+  }
+  // max displacement + max growth bounds every particle's (displacement + growth)
+  const double worst = std::sqrt(max_disp2_) + grow;
+  double wall_move = 0.0;
+  for (std::size_t w = 0; w < walls_.size(); ++w) {
+    const Wall& wall = walls_[w];
+    const double d = std::hypot(wall.ax - wall_ref_[3 * w], wall.ay - wall_ref_[3 * w + 1]) +
+                     std::abs(wall.radius - wall_ref_[3 * w + 2]);
+    wall_move = std::max(wall_move, d);
+  }
+  // A pair can close by at most 2 x worst (both particles) and a wall contact by worst + wall_move.
+  return 2.0 * worst > skin_ || worst + wall_move > skin_;
+}
+
+namespace {
+struct CellGrid {
+  double x0 = 0, y0 = 0, size = 1;
+  long nx = 1, ny = 1;
+  std::vector<std::uint32_t> start, members; // CSR: cell -> particle storage indices
+  std::vector<std::uint32_t> cell_of;
+
+  void build(const ParticleStore& p, double min_cell) {
+    const std::size_t n = p.size();
+    double xmin = std::numeric_limits<double>::max(), ymin = xmin;
+    double xmax = std::numeric_limits<double>::lowest(), ymax = xmax;
+    for (std::size_t i = 0; i < n; ++i) {
+      xmin = std::min(xmin, p.x[i]), xmax = std::max(xmax, p.x[i]);
+      ymin = std::min(ymin, p.y[i]), ymax = std::max(ymax, p.y[i]);
+    }
+    size = min_cell;
+    // Bound the number of cells by ~4 per particle (sparse or far-apart particles).
+    const double max_cells = 4.0 * double(n) + 1024.0;
+    while (((xmax - xmin) / size + 1.0) * ((ymax - ymin) / size + 1.0) > max_cells)
+      size *= 1.5;
+    x0 = xmin, y0 = ymin;
+    nx = long((xmax - xmin) / size) + 1;
+    ny = long((ymax - ymin) / size) + 1;
+    start.assign(std::size_t(nx * ny) + 1, 0);
+    cell_of.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const long cx = std::min(nx - 1, long((p.x[i] - x0) / size));
+      const long cy = std::min(ny - 1, long((p.y[i] - y0) / size));
+      cell_of[i] = std::uint32_t(cy * nx + cx);
+      ++start[cell_of[i] + 1];
+    }
+    for (std::size_t c = 1; c < start.size(); ++c)
+      start[c] += start[c - 1];
+    members.resize(n);
+    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+    for (std::size_t i = 0; i < n; ++i)
+      members[fill[cell_of[i]]++] = std::uint32_t(i);
+  }
+};
+
+std::uint32_t spread_bits(std::uint32_t v) {
+  v &= 0x0000ffffu;
+  v = (v | (v << 8)) & 0x00ff00ffu;
+  v = (v | (v << 4)) & 0x0f0f0f0fu;
+  v = (v | (v << 2)) & 0x33333333u;
+  v = (v | (v << 1)) & 0x55555555u;
+  return v;
+}
+} // namespace
+
+void SimulationCore::find_candidate_pairs_(std::vector<CandidatePair>& out) {
+  const ParticleStore& p = particles_;
+  const std::size_t n = p.size();
+  const double rmax = *std::max_element(p.radius.begin(), p.radius.end());
+  CellGrid grid;
+  grid.build(p, 2.0 * rmax + skin_); // cell >= 2 R_max + skin: neighbours are in adjacent cells
+  cell_size_ = grid.size;
+  // Each thread scans a contiguous range of particles; the per-range lists are concatenated in
+  // range order, so the list is the same for any thread count.
+  const int n_threads = settings_.n_threads;
+  std::vector<std::vector<CandidatePair>> part(static_cast<std::size_t>(n_threads));
+#pragma omp parallel num_threads(n_threads)
+  {
+#ifdef _OPENMP
+    const int t = omp_get_thread_num();
+#else
+    const int t = 0;
+#endif
+    const std::size_t begin = n * std::size_t(t) / std::size_t(n_threads);
+    const std::size_t end = n * std::size_t(t + 1) / std::size_t(n_threads);
+    auto& list = part[std::size_t(t)];
+    list.reserve((end - begin) * 4);
+    for (std::size_t i = begin; i < end; ++i) {
+      const long cx = long(grid.cell_of[i] % std::uint32_t(grid.nx));
+      const long cy = long(grid.cell_of[i] / std::uint32_t(grid.nx));
+      for (long yy = std::max(0L, cy - 1); yy <= std::min(grid.ny - 1, cy + 1); ++yy)
+        for (long xx = std::max(0L, cx - 1); xx <= std::min(grid.nx - 1, cx + 1); ++xx) {
+          const std::size_t c = std::size_t(yy * grid.nx + xx);
+          for (std::uint32_t m = grid.start[c]; m < grid.start[c + 1]; ++m) {
+            const std::uint32_t j = grid.members[m];
+            if (j <= i)
+              continue;
+            const double dx = p.x[j] - p.x[i], dy = p.y[j] - p.y[i];
+            const double reach = p.radius[i] + p.radius[j] + skin_;
+            const double d2 = dx * dx + dy * dy;
+            if (d2 >= reach * reach)
+              continue;
+            const double gap = std::sqrt(d2) - p.radius[i] - p.radius[j];
+            if (p.id[i] < p.id[j])
+              list.push_back(CandidatePair{std::uint32_t(i), j, gap});
+            else
+              list.push_back(CandidatePair{j, std::uint32_t(i), gap});
+          }
+        }
+    }
+  }
+  out.clear();
+  if (part.size() == 1) {
+    out.swap(part[0]); // no copy on one thread (keeps the rebuild's peak memory down)
+    return;
+  }
+  std::size_t total = 0;
+  for (const auto& l : part)
+    total += l.size();
+  out.reserve(total);
+  for (auto& l : part) {
+    out.insert(out.end(), l.begin(), l.end());
+    std::vector<CandidatePair>().swap(l);
+  }
+}
+
+bool SimulationCore::maybe_resort_() {
+  if (settings_.resort_interval == 0 || n_rebuilds_ % std::size_t(settings_.resort_interval) != 0)
+    return false;
+  const ParticleStore& p = particles_;
+  const std::size_t n = p.size();
+  const double rmax = *std::max_element(p.radius.begin(), p.radius.end());
+  CellGrid grid;
+  grid.build(p, 2.0 * rmax + skin_);
+  std::vector<std::uint64_t> key(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto cx = std::uint32_t(grid.cell_of[i] % std::uint32_t(grid.nx));
+    const auto cy = std::uint32_t(grid.cell_of[i] / std::uint32_t(grid.nx));
+    const std::uint64_t morton = spread_bits(cx) | (spread_bits(cy) << 1);
+    key[i] = (morton << 32) | i;
+  }
+  std::sort(key.begin(), key.end());
+  std::vector<std::uint32_t> new_to_old(n);
+  bool changed = false;
+  for (std::size_t k = 0; k < n; ++k) {
+    new_to_old[k] = std::uint32_t(key[k] & 0xffffffffu);
+    changed = changed || new_to_old[k] != k;
+  }
+  if (changed)
+    particles_.apply_permutation(new_to_old);
+  return changed;
+}
+
+void SimulationCore::refresh_indices_(ContactPairs& pairs) const {
+  for (std::size_t c = 0; c < pairs.size(); ++c) {
+    pairs.i1[c] = particles_.index_of(pairs.id1[c]);
+    pairs.i2[c] = particles_.index_of(pairs.id2[c]);
+  }
+}
+
+namespace {
+// Frame of a particle-wall contact: wall point q, unit normal n from the wall to the particle and
+// gap = distance - r (negative = overlap). For a vessel the normal always points to the centre,
+// so a particle pushed partly through the vessel is still pushed back. Returns false if undefined.
+bool wall_frame(const WallSet& walls, std::size_t w, double px, double py, double r, double& qx,
+                double& qy, double& nx, double& ny, double& gap) {
+  if (!walls.closest_point(w, px, py, qx, qy))
+    return false;
+  if (walls[w].kind == WallKind::vessel) {
+    const double dx = px - walls[w].ax, dy = py - walls[w].ay, d = std::hypot(dx, dy);
+    nx = -dx / d, ny = -dy / d;
+    gap = walls[w].radius - d - r;
+    return true;
+  }
+  const double dx = px - qx, dy = py - qy, d = std::hypot(dx, dy);
+  if (!(d > 0.0))
+    return false;
+  nx = dx / d, ny = dy / d;
+  gap = d - r;
+  return true;
+}
+} // namespace
+
+void SimulationCore::rebuild_wall_contacts_() {
+  std::unordered_map<std::uint64_t, double> history;
+  for (std::size_t k = 0; k < wall_.i.size(); ++k)
+    history[(std::uint64_t(wall_.wall[k]) << 32) | wall_.id[k]] = wall_.shear_force[k];
+  WallContacts next;
+  const ParticleStore& p = particles_;
+  for (std::size_t w = 0; w < walls_.size(); ++w)
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      double qx, qy, nx, ny, gap;
+      if (!wall_frame(walls_, w, p.x[i], p.y[i], p.radius[i], qx, qy, nx, ny, gap) || gap >= skin_)
+        continue;
+      next.wall.push_back(std::uint32_t(w));
+      next.i.push_back(std::uint32_t(i));
+      next.id.push_back(p.id[i]);
+      auto it = history.find((std::uint64_t(w) << 32) | p.id[i]);
+      next.shear_force.push_back(it == history.end() ? 0.0 : it->second);
+    }
+  wall_ = std::move(next);
+}
+
+void SimulationCore::finish_rebuild_() {
+  x_ref_ = particles_.x;
+  y_ref_ = particles_.y;
+  r_ref_ = particles_.radius;
+  max_disp2_ = 0.0;
+  radius_version_ref_ = particles_.radius_version();
+  wall_ref_.resize(3 * walls_.size());
+  for (std::size_t w = 0; w < walls_.size(); ++w) {
+    wall_ref_[3 * w] = walls_[w].ax;
+    wall_ref_[3 * w + 1] = walls_[w].ay;
+    wall_ref_[3 * w + 2] = walls_[w].radius;
+  }
+  ++n_rebuilds_;
+  force_rebuild_ = false;
+}
+
+void SimulationCore::layout_(const std::vector<ContactPairs*>& views) {
+  views_ = views;
+  offsets_.assign(views.size() + 1, 0);
+  for (std::size_t b = 0; b < views.size(); ++b)
+    offsets_[b + 1] = offsets_[b] + views[b]->size();
+  n_pair_contacts_ = offsets_.back();
+  const std::size_t total = n_pair_contacts_ + wall_.i.size();
+  if (2 * total >= std::numeric_limits<std::uint32_t>::max())
+    throw std::length_error("simulation: too many contacts for 32-bit gather indices");
+  n_total_contacts_ = total;
+  cf_.assign(4 * total, 0.0);
+
+  // CSR gather lists; entries per particle are in increasing global contact order (fixed order).
+  const std::size_t n = particles_.size();
+  gather_start_.assign(n + 1, 0);
+  for (const ContactPairs* v : views)
+    for (std::size_t c = 0; c < v->size(); ++c)
+      ++gather_start_[v->i1[c] + 1], ++gather_start_[v->i2[c] + 1];
+  for (std::size_t k = 0; k < wall_.i.size(); ++k)
+    ++gather_start_[wall_.i[k] + 1];
+  for (std::size_t i = 1; i <= n; ++i)
+    gather_start_[i] += gather_start_[i - 1];
+  gather_entry_.resize(gather_start_[n]);
+  std::vector<std::uint32_t> fill(gather_start_.begin(), gather_start_.end() - 1);
+  for (std::size_t b = 0; b < views.size(); ++b) {
+    const ContactPairs* v = views[b];
+    for (std::size_t c = 0; c < v->size(); ++c) {
+      const auto g = std::uint32_t(offsets_[b] + c);
+      gather_entry_[fill[v->i1[c]]++] = 2 * g;
+      gather_entry_[fill[v->i2[c]]++] = 2 * g + 1;
+    }
+  }
+  for (std::size_t k = 0; k < wall_.i.size(); ++k)
+    gather_entry_[fill[wall_.i[k]]++] = 2 * std::uint32_t(n_pair_contacts_ + k) + 1;
+  layout_dirty_ = false;
+}
+
+void SimulationCore::update_timestep_() {
+  timestep_due_ = false;
+  last_timestep_update_ = step_;
+  if (settings_.timestep > 0.0 && settings_.density_scaling_timestep == 0.0) {
+    dt_ = settings_.timestep;
+    return;
+  }
+  const ParticleStore& p = particles_;
+  const std::size_t n = p.size();
+  // Wall contact stiffnesses (linear, k_n = 2 E*, §2.1).
+  for (std::size_t k = 0; k < wall_.i.size(); ++k) {
+    const LinearModel& m = walls_[wall_.wall[k]].contact;
+    const std::size_t g = n_pair_contacts_ + k;
+    ckn_[g] = m.wall_normal_stiffness();
+    cks_[g] = ckn_[g] / m.stiffness_ratio;
+    ckb_[g] = 0.0;
+  }
+  // Per-contact rotational stiffness on each side: K_s d^2 + K_b with d = |x_c - x_i| (§1.4).
+  const std::size_t total = n_total_contacts_;
+  std::vector<double> krot1(total, 0.0), krot2(total, 0.0);
+  for (std::size_t b = 0; b < views_.size(); ++b) {
+    const ContactPairs* v = views_[b];
+    for (std::size_t c = 0; c < v->size(); ++c) {
+      const std::size_t g = offsets_[b] + c;
+      const std::uint32_t a = v->i1[c], bb = v->i2[c];
+      const double d = std::hypot(p.x[bb] - p.x[a], p.y[bb] - p.y[a]);
+      const double half_gap = 0.5 * (d - p.radius[a] - p.radius[bb]);
+      const double d1 = std::max(0.0, p.radius[a] + half_gap);
+      const double d2 = std::max(0.0, p.radius[bb] + half_gap);
+      krot1[g] = cks_[g] * d1 * d1 + ckb_[g];
+      krot2[g] = cks_[g] * d2 * d2 + ckb_[g];
+    }
+  }
+  for (std::size_t k = 0; k < wall_.i.size(); ++k) {
+    const std::size_t g = n_pair_contacts_ + k;
+    const double r = p.radius[wall_.i[k]];
+    krot2[g] = cks_[g] * r * r;
+  }
+  const double s = settings_.safety_factor;
+  const double target = settings_.density_scaling_timestep;
+  double dt_min = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < n; ++i) {
+    double ktr = 0.0, krot = 0.0;
+    for (std::uint32_t e = gather_start_[i]; e < gather_start_[i + 1]; ++e) {
+      const std::uint32_t g = gather_entry_[e] >> 1;
+      ktr += std::max(ckn_[g], cks_[g]); // K_tr = sum max(K_n, K_s) (§1.4)
+      krot += (gather_entry_[e] & 1u) ? krot2[g] : krot1[g];
+    }
+    if (p.fixed[i] || !(ktr > 0.0))
+      continue;
+    if (target > 0.0) {
+      // Density scaling (§1.5): inertial mass so that S sqrt(m_s / K) = target.
+      double dti = std::sqrt(p.mass[i] / ktr);
+      if (krot > 0.0)
+        dti = std::min(dti, std::sqrt(p.inertia[i] / krot));
+      const double scale = std::max(1.0, (target / (s * dti)) * (target / (s * dti)));
+      particles_.set_inertial_scale(i, scale);
+      continue;
+    }
+    double dti = std::sqrt(1.0 / (p.inv_mass[i] * ktr));
+    if (krot > 0.0)
+      dti = std::min(dti, std::sqrt(1.0 / (p.inv_inertia[i] * krot)));
+    dt_min = std::min(dt_min, dti);
+  }
+  // The stiffness arrays are needed only here: release them until the next update (24 bytes per
+  // contact, a tenth of the total; issue 2 memory target).
+  std::vector<double>().swap(ckn_), std::vector<double>().swap(cks_),
+      std::vector<double>().swap(ckb_);
+  if (target > 0.0) {
+    dt_ = target;
+    return;
+  }
+  if (!std::isfinite(dt_min)) {
+    // No contact and no near pair anywhere: bound the step by a single linear contact of the
+    // stiffest kind, k = 2 E* (a wall contact bounds every ball-ball k_n = E* 2 min R/(R1+R2)).
+    double kmax = 0.0;
+    for (std::size_t w = 0; w < walls_.size(); ++w)
+      kmax = std::max(kmax, walls_[w].contact.wall_normal_stiffness());
+    kmax = std::max(kmax, 2.0 * fallback_modulus_);
+    for (std::size_t i = 0; i < n; ++i)
+      if (!p.fixed[i])
+        dt_min = std::min(dt_min, std::sqrt(1.0 / (p.inv_mass[i] * kmax)));
+  }
+  const double dt_new = s * dt_min;
+  dt_ = (dt_ > 0.0 && step_ > 0) ? std::min(dt_new, dt_ * settings_.timestep_growth) : dt_new;
+  if (settings_.timestep > 0.0)
+    dt_ = settings_.timestep;
+}
+
+void SimulationCore::compute_wall_forces_(const UpdateContext& ctx, BatchEnergy& energy) {
+  (void)ctx;
+  const ParticleStore& p = particles_;
+  for (std::size_t w = 0; w < walls_.size(); ++w) {
+    Wall& wall = walls_[w];
+    wall.force_x = wall.force_y = wall.radial_force = 0.0;
+    wall.n_contacts = 0;
+  }
+  double strain_sum = 0.0, friction_sum = 0.0;
+  for (std::size_t k = 0; k < wall_.i.size(); ++k) {
+    const std::size_t g = n_pair_contacts_ + k;
+    const std::uint32_t i = wall_.i[k];
+    const std::size_t w = wall_.wall[k];
+    Wall& wall = walls_[w];
+    double qx, qy, nx, ny, gap;
+    double* cf = cf_.data() + 4 * g;
+    cf[0] = cf[1] = cf[2] = cf[3] = 0.0;
+    if (!wall_frame(walls_, w, p.x[i], p.y[i], p.radius[i], qx, qy, nx, ny, gap) || gap >= 0.0) {
+      wall_.shear_force[k] = 0.0;
+      continue;
+    }
+    double ux, uy;
+    walls_.velocity_at(w, qx, qy, ux, uy);
+    // Piece 1 = a virtual disk of radius r behind the wall point, moving with the wall and not
+    // spinning; piece 2 = the particle. make_frame then gives the wall normal, the same gap and the
+    // mid-overlap contact point x_p - (r + gap/2) n, as for ball-ball contacts (§2.2).
+    const double r = p.radius[i];
+    const PairKinematics kin{p.x[i] - (2.0 * r + gap) * nx,
+                             p.y[i] - (2.0 * r + gap) * ny,
+                             ux,
+                             uy,
+                             0.0,
+                             r,
+                             p.x[i],
+                             p.y[i],
+                             p.vx[i],
+                             p.vy[i],
+                             p.omega[i],
+                             r};
+    const double kn = wall.contact.wall_normal_stiffness();
+    double strain = 0.0, friction = 0.0;
+    const double ks = kn / wall.contact.stiffness_ratio;
+    const ContactForce f = linear_contact_force(kin, kn, ks, 1.0 / ks, wall.contact.friction, dt_,
+                                                wall_.shear_force[k], true, strain, friction);
+    cf[0] = f.fx, cf[1] = f.fy, cf[3] = f.m2;
+    wall.force_x -= f.fx;
+    wall.force_y -= f.fy;
+    if (wall.kind == WallKind::vessel)
+      wall.radial_force += f.fx * nx + f.fy * ny;
+    ++wall.n_contacts;
+    // Work of the wall on the particle over this step: F (on the particle) . v_wall dt.
+    const double work = (f.fx * ux + f.fy * uy) * dt_;
+    wall.work += work;
+    energy_.boundary += work;
+    strain_sum += strain;
+    friction_sum += friction;
+  }
+  energy.strain += strain_sum;
+  energy.friction += friction_sum;
+}
+
+void SimulationCore::gather_() {
+  ParticleStore& p = particles_;
+  const std::size_t n = p.size();
+  const double gx = settings_.gravity_x, gy = settings_.gravity_y;
+  const std::uint32_t* start = gather_start_.data();
+  const std::uint32_t* entry = gather_entry_.data();
+  const double* cf = cf_.data();
+#pragma omp parallel for num_threads(settings_.n_threads) schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    double sx = 0.0, sy = 0.0, sm = 0.0;
+    for (std::uint32_t e = start[i]; e < start[i + 1]; ++e) {
+      // Branch-free: piece 2 gets +F, piece 1 gets -F; entry 2g + side selects m1 or m2.
+      const std::uint32_t en = entry[e];
+      const double* f = cf + 2 * std::size_t(en & ~1u);
+      const double sgn = double(int(en & 1u) * 2 - 1);
+      sx += sgn * f[0];
+      sy += sgn * f[1];
+      sm += cf[2 * std::size_t(en) + 2 - (en & 1u)]; // 4g + 2 + side
+    }
+    p.fx[i] = sx + p.fx_applied[i] + p.mass[i] * gx;
+    p.fy[i] = sy + p.fy_applied[i] + p.mass[i] * gy;
+    p.moment[i] = sm + p.moment_applied[i];
+  }
+}
+
+namespace {
+// Branch-free sign (the damping sign is unpredictable, so a branch would mispredict half the time).
+inline double sign(double v) {
+  return double(int(v > 0.0) - int(v < 0.0));
+}
+} // namespace
+
+void SimulationCore::integrate_(bool gather) {
+  ParticleStore& p = particles_;
+  const std::size_t n = p.size();
+  const double dt = dt_, alpha = settings_.local_damping;
+  const double gx = settings_.gravity_x, gy = settings_.gravity_y;
+  const double max_move = settings_.max_step_displacement;
+  constexpr double no_bad = std::numeric_limits<double>::max();
+  const bool track = settings_.track_energy;
+  const bool gravity = gx != 0.0 || gy != 0.0;
+  const std::uint32_t* start = gather_start_.data();
+  const std::uint32_t* entry = gather_entry_.data();
+  const double* cf = cf_.data();
+  const double* xr = x_ref_.data();
+  const double* yr = y_ref_.data();
+  // acc: 0 kinetic, 1 damping dissipation, 2 boundary work, 3 first bad stable id (min),
+  // 4 largest squared displacement since the last rebuild (max)
+  auto body = [&](std::size_t begin, std::size_t end, double* acc) {
+    // Local sums (see LinearBatch::update): acc is written once at the end.
+    double kin = 0.0, damp = 0.0, work = 0.0, bad = no_bad, disp2 = 0.0;
+    for (std::size_t i = begin; i < end; ++i) {
+      if (gather) {
+        double sx = 0.0, sy = 0.0, sm = 0.0;
+        for (std::uint32_t e = start[i]; e < start[i + 1]; ++e) {
+          const std::uint32_t en = entry[e]; // see gather_()
+          const double* f = cf + 2 * std::size_t(en & ~1u);
+          const double sgn = double(int(en & 1u) * 2 - 1);
+          sx += sgn * f[0];
+          sy += sgn * f[1];
+          sm += cf[2 * std::size_t(en) + 2 - (en & 1u)];
+        }
+        const double m_g = gravity ? p.mass[i] : 0.0; // gravity acts on the real mass (§1.5)
+        p.fx[i] = sx + p.fx_applied[i] + m_g * gx;
+        p.fy[i] = sy + p.fy_applied[i] + m_g * gy;
+        p.moment[i] = sm + p.moment_applied[i];
+      }
+      const double vx0 = p.vx[i], vy0 = p.vy[i], w0 = p.omega[i];
+      double vx1 = vx0, vy1 = vy0, w1 = w0;
+      if (!p.fixed[i]) {
+        const double fx = p.fx[i], fy = p.fy[i], m = p.moment[i];
+        const double ax = fx * p.inv_mass[i], ay = fy * p.inv_mass[i], aw = m * p.inv_inertia[i];
+        // PFC local damping, YADE form (§1.3): a_i *= 1 - alpha sign(F_i (v_i + dt a_i / 2)).
+        const double dax = -alpha * sign(fx * (vx0 + 0.5 * dt * ax)) * ax;
+        const double day = -alpha * sign(fy * (vy0 + 0.5 * dt * ay)) * ay;
+        const double daw = -alpha * sign(m * (w0 + 0.5 * dt * aw)) * aw;
+        vx1 = vx0 + (ax + dax) * dt;
+        vy1 = vy0 + (ay + day) * dt;
+        w1 = w0 + (aw + daw) * dt;
+        p.vx[i] = vx1, p.vy[i] = vy1, p.omega[i] = w1;
+        if (track) {
+          const double mi = p.inertial_mass[i], ii = p.inertial_inertia[i];
+          // Damping force m da does work over the step with the mid-step velocity (v- + v+)/2.
+          damp -= (mi * (dax * (vx0 + vx1) + day * (vy0 + vy1)) + ii * daw * (w0 + w1)) * 0.5 * dt;
+          kin += 0.5 * (mi * (vx0 * vx1 + vy0 * vy1) + ii * w0 * w1);
+          const double m_g = gravity ? p.mass[i] : 0.0;
+          const double fax = p.fx_applied[i] + m_g * gx;
+          const double fay = p.fy_applied[i] + m_g * gy;
+          const double ma = p.moment_applied[i];
+          if (fax != 0.0 || fay != 0.0 || ma != 0.0) // rare: skip the flops for unloaded particles
+            work += (fax * (vx0 + vx1) + fay * (vy0 + vy1) + ma * (w0 + w1)) * 0.5 * dt;
+        }
+      } else if (track) {
+        // A prescribed-velocity particle acts like a wall: it does work -F . v dt on the others.
+        work -= ((p.fx[i] - p.fx_applied[i]) * vx0 + (p.fy[i] - p.fy_applied[i]) * vy0 +
+                 (p.moment[i] - p.moment_applied[i]) * w0) *
+                dt;
+      }
+      const double xn = p.x[i] + vx1 * dt, yn = p.y[i] + vy1 * dt;
+      p.x[i] = xn;
+      p.y[i] = yn;
+      p.theta[i] += w1 * dt;
+      const double ddx = xn - xr[i], ddy = yn - yr[i];
+      disp2 = std::max(disp2, ddx * ddx + ddy * ddy);
+      // Explosion / NaN check without a square root; a NaN fails the comparison.
+      const double lim = max_move * p.radius[i];
+      if (!((vx1 * vx1 + vy1 * vy1) * (dt * dt) <= lim * lim) || !(std::abs(w1) < 1e300))
+        bad = std::min(bad, double(p.id[i]));
+    }
+    acc[0] = kin, acc[1] = damp, acc[2] = work, acc[3] = bad, acc[4] = disp2;
+  };
+  std::array<double, 5> sums{};
+  {
+    // Fixed blocks, partial sums added in block order: bitwise the same for any thread count.
+    constexpr std::size_t block = 256; // small enough to balance 2 threads (fixed: deterministic)
+    const std::size_t n_blocks = (n + block - 1) / block;
+    part_.resize(n_blocks);
+#pragma omp parallel for num_threads(settings_.n_threads) schedule(static)
+    for (std::size_t b = 0; b < n_blocks; ++b) {
+      std::array<double, 5> acc{};
+      body(b * block, std::min(n, (b + 1) * block), acc.data());
+      part_[b] = acc;
+    }
+    sums[3] = no_bad;
+    for (const auto& a : part_) {
+      for (std::size_t k = 0; k < 3; ++k)
+        sums[k] += a[k];
+      sums[3] = std::min(sums[3], a[3]);
+      sums[4] = std::max(sums[4], a[4]);
+    }
+  }
+  max_disp2_ = sums[4];
+  energy_.kinetic = sums[0];
+  energy_.damping += sums[1];
+  energy_.boundary += sums[2];
+  energy_.strain = step_strain_;
+  energy_.friction += step_friction_;
+  if (sums[3] != no_bad) {
+    const auto bad = std::uint32_t(sums[3]);
+    const std::size_t i = p.index_of(bad);
+    std::ostringstream os;
+    os.precision(6);
+    os << "step " << step_ << " (t = " << time_ << " s): particle " << bad << " at (" << p.x[i]
+       << ", " << p.y[i] << ") m has velocity (" << p.vx[i] << ", " << p.vy[i] << ") m/s, spin "
+       << p.omega[i] << " rad/s: ";
+    const double move = std::hypot(p.vx[i], p.vy[i]) * dt;
+    if (std::isfinite(move) && std::isfinite(p.x[i]) && std::isfinite(p.y[i]) &&
+        std::isfinite(p.omega[i]))
+      os << "it moved " << move << " m in one step, more than " << max_move << " of its radius "
+         << p.radius[i]
+         << " m: the dynamics are unstable (timestep too large for the contact stiffness?)";
+    else
+      os << "non-finite state (NaN or infinity)";
+    throw SimulationError(os.str());
+  }
+}
+
+void SimulationCore::finish_step_() {
+  walls_.move(dt_);
+  time_ += dt_;
+  ++step_;
+  if (step_ - last_timestep_update_ >= std::uint64_t(settings_.timestep_interval))
+    timestep_due_ = true;
+  settings_.validate();
+}
+
+std::size_t SimulationCore::n_active_contacts() const {
+  std::size_t n = 0;
+  for (std::size_t g = 0; g < n_total_contacts_; ++g)
+    if (cf_[4 * g] != 0.0 || cf_[4 * g + 1] != 0.0)
+      ++n;
+  return n;
+}
+
+Stress2D SimulationCore::measure_stress(const StressRegion& region) const {
+  const ParticleStore& p = particles_;
+  Stress2D s;
+  for (std::size_t b = 0; b < views_.size(); ++b) {
+    const ContactPairs* v = views_[b];
+    for (std::size_t c = 0; c < v->size(); ++c) {
+      const std::size_t g = offsets_[b] + c;
+      const double fx = cf_[4 * g], fy = cf_[4 * g + 1];
+      if (fx == 0.0 && fy == 0.0)
+        continue;
+      const std::uint32_t a = v->i1[c], bb = v->i2[c];
+      const double lx = p.x[bb] - p.x[a], ly = p.y[bb] - p.y[a];
+      const double d = std::hypot(lx, ly);
+      const double t = (p.radius[a] + 0.5 * (d - p.radius[a] - p.radius[bb])) / d;
+      if (!region.contains(p.x[a] + t * lx, p.y[a] + t * ly))
+        continue;
+      s.xx += fx * lx, s.xy += fx * ly, s.yx += fy * lx, s.yy += fy * ly;
+    }
+  }
+  for (std::size_t k = 0; k < wall_.i.size(); ++k) {
+    const std::size_t g = n_pair_contacts_ + k;
+    const double fx = cf_[4 * g], fy = cf_[4 * g + 1];
+    if (fx == 0.0 && fy == 0.0)
+      continue;
+    const std::uint32_t i = wall_.i[k];
+    double qx, qy, nx, ny, gap;
+    if (!wall_frame(walls_, wall_.wall[k], p.x[i], p.y[i], p.radius[i], qx, qy, nx, ny, gap))
+      continue;
+    // l = x_ball - x_c with x_c mid-overlap, along the normal from the wall to the ball.
+    const double lx = (p.radius[i] + 0.5 * gap) * nx, ly = (p.radius[i] + 0.5 * gap) * ny;
+    if (!region.contains(p.x[i] - lx, p.y[i] - ly))
+      continue;
+    s.xx += fx * lx, s.xy += fx * ly, s.yx += fy * lx, s.yy += fy * ly;
+  }
+  const double inv_a = 1.0 / region.area();
+  s.xx *= inv_a, s.xy *= inv_a, s.yx *= inv_a, s.yy *= inv_a;
+  return s;
+}
+
+double SimulationCore::unbalanced_force_ratio() const {
+  const ParticleStore& p = particles_;
+  double num = 0.0, den = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (!p.fixed[i])
+      num += std::hypot(p.fx[i], p.fy[i]);
+  for (std::size_t g = 0; g < n_total_contacts_; ++g)
+    den += std::hypot(cf_[4 * g], cf_[4 * g + 1]);
+  return den > 0.0 ? num / den : 0.0;
+}
+
+} // namespace stratum::dem
