@@ -101,7 +101,7 @@ void SimulationCore::prepare_first_step_() {
 }
 
 bool SimulationCore::needs_rebuild_() const {
-  if (force_rebuild_ || x_ref_.size() != particles_.size() || wall_ref_.size() != 3 * walls_.size())
+  if (force_rebuild_ || x_ref_.size() != particles_.size() || wall_ref_.size() != 5 * walls_.size())
     return true;
   // The largest squared displacement since the rebuild is tracked by integrate_ (fused pass);
   // radii change only through user code, so their growth is checked here.
@@ -117,8 +117,11 @@ bool SimulationCore::needs_rebuild_() const {
   double wall_move = 0.0;
   for (std::size_t w = 0; w < walls_.size(); ++w) {
     const Wall& wall = walls_[w];
-    const double d = std::hypot(wall.ax - wall_ref_[3 * w], wall.ay - wall_ref_[3 * w + 1]) +
-                     std::abs(wall.radius - wall_ref_[3 * w + 2]);
+    // Both end points: a segment with end-point velocities also turns and stretches (spec §4.3).
+    const double d = std::max(std::hypot(wall.ax - wall_ref_[5 * w], wall.ay - wall_ref_[5 * w + 1]),
+                              std::hypot(wall.bx - wall_ref_[5 * w + 2],
+                                         wall.by - wall_ref_[5 * w + 3])) +
+                     std::abs(wall.radius - wall_ref_[5 * w + 4]);
     wall_move = std::max(wall_move, d);
   }
   // A pair can close by at most 2 x worst (both particles) and a wall contact by worst + wall_move.
@@ -310,6 +313,9 @@ void SimulationCore::rebuild_wall_contacts_() {
       auto it = history.find((std::uint64_t(w) << 32) | p.id[i]);
       next.shear_force.push_back(it == history.end() ? 0.0 : it->second);
     }
+  next.px.assign(next.i.size(), 0.0);
+  next.py.assign(next.i.size(), 0.0);
+  next.stiffness.assign(next.i.size(), 0.0);
   wall_ = std::move(next);
 }
 
@@ -319,11 +325,13 @@ void SimulationCore::finish_rebuild_() {
   r_ref_ = particles_.radius;
   max_disp2_ = 0.0;
   radius_version_ref_ = particles_.radius_version();
-  wall_ref_.resize(3 * walls_.size());
+  wall_ref_.resize(5 * walls_.size());
   for (std::size_t w = 0; w < walls_.size(); ++w) {
-    wall_ref_[3 * w] = walls_[w].ax;
-    wall_ref_[3 * w + 1] = walls_[w].ay;
-    wall_ref_[3 * w + 2] = walls_[w].radius;
+    wall_ref_[5 * w] = walls_[w].ax;
+    wall_ref_[5 * w + 1] = walls_[w].ay;
+    wall_ref_[5 * w + 2] = walls_[w].bx;
+    wall_ref_[5 * w + 3] = walls_[w].by;
+    wall_ref_[5 * w + 4] = walls_[w].radius;
   }
   ++n_rebuilds_;
   force_rebuild_ = false;
@@ -472,21 +480,26 @@ void SimulationCore::compute_wall_forces_(const UpdateContext& ctx, BatchEnergy&
     double qx, qy, nx, ny, gap;
     double* cf = cf_.data() + 4 * g;
     cf[0] = cf[1] = cf[2] = cf[3] = 0.0;
+    wall_.stiffness[k] = 0.0;
     if (!wall_frame(walls_, w, p.x[i], p.y[i], p.radius[i], qx, qy, nx, ny, gap) || gap >= 0.0) {
       wall_.shear_force[k] = 0.0;
       continue;
     }
     double ux, uy;
     walls_.velocity_at(w, qx, qy, ux, uy);
-    // Piece 1 = a virtual disk of radius r behind the wall point, moving with the wall and not
-    // spinning; piece 2 = the particle. make_frame then gives the wall normal, the same gap and the
-    // mid-overlap contact point x_p - (r + gap/2) n, as for ball-ball contacts (§2.2).
+    // Piece 1 = a virtual disk of radius r behind the wall point q, moving with the wall; piece 2 =
+    // the particle. make_frame then gives the wall normal, the same gap and the mid-overlap contact
+    // point x_p - (r + gap/2) n, as for ball-ball contacts (§2.2). The disk spins with the wall
+    // (omega = 0 except for end-velocity segments, spec §4.3), and its centre q - r n moves at
+    // u(q) + omega x (-r n) = u(q) - r omega t, so that its material point at q moves at u(q).
     const double r = p.radius[i];
+    const double om = walls_.angular_velocity(w);
+    const double v1x = ux + r * om * ny, v1y = uy - r * om * nx;
     const PairKinematics kin{p.x[i] - (2.0 * r + gap) * nx,
                              p.y[i] - (2.0 * r + gap) * ny,
-                             ux,
-                             uy,
-                             0.0,
+                             v1x,
+                             v1y,
+                             om,
                              r,
                              p.x[i],
                              p.y[i],
@@ -500,13 +513,16 @@ void SimulationCore::compute_wall_forces_(const UpdateContext& ctx, BatchEnergy&
     const ContactForce f = linear_contact_force(kin, kn, ks, 1.0 / ks, wall.contact.friction, dt_,
                                                 wall_.shear_force[k], true, strain, friction);
     cf[0] = f.fx, cf[1] = f.fy, cf[3] = f.m2;
+    wall_.px[k] = qx, wall_.py[k] = qy;
+    wall_.stiffness[k] = kn + ks;
     wall.force_x -= f.fx;
     wall.force_y -= f.fy;
     if (wall.kind == WallKind::vessel)
       wall.radial_force += f.fx * nx + f.fy * ny;
     ++wall.n_contacts;
-    // Work of the wall on the particle over this step: F (on the particle) . v_wall dt.
-    const double work = (f.fx * ux + f.fy * uy) * dt_;
+    // Work of the wall on the particle over this step: the power the virtual disk gives to the
+    // contact, F (on the particle) . v_1 - M_1 omega (= F . v_wall for a wall that does not spin).
+    const double work = (f.fx * v1x + f.fy * v1y - f.m1 * om) * dt_;
     wall.work += work;
     energy_.boundary += work;
     strain_sum += strain;

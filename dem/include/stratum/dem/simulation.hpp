@@ -102,6 +102,15 @@ public:
   using std::runtime_error::runtime_error;
 };
 
+/// One ball-wall contact as the wall sees it (SimulationCore::wall_contact).
+struct WallContactRecord {
+  std::size_t wall = 0;       ///< wall index
+  std::uint32_t particle = 0; ///< particle stable id
+  double x = 0, y = 0;        ///< wall point touched (closest point of the wall) [m]
+  double force_x = 0, force_y = 0; ///< force on the wall [N/m]
+  double stiffness = 0;            ///< k_n + k_s [N/m/m]; 0 = not touching
+};
+
 /// A ball-ball pair within the Verlet range, as found by the neighbour search.
 struct CandidatePair {
   std::uint32_t i1, i2; ///< storage indices, piece 1 = smaller stable id
@@ -158,6 +167,15 @@ public:
     const double* f = cf_.data() + 4 * (n_pair_contacts_ + k);
     return ContactForce{f[0], f[1], f[2], f[3]};
   }
+  /// Wall contact k as the wall sees it after the last force update (the coupling's
+  /// ParticleWallView, spec continuum_coupling.md §4.3): the point q of the wall the particle
+  /// touches, the force on the WALL (minus the force on the particle) and k_n + k_s; all zero when
+  /// the contact does not touch.
+  WallContactRecord wall_contact(std::size_t k) const {
+    const double* f = cf_.data() + 4 * (n_pair_contacts_ + k);
+    return WallContactRecord{wall_.wall[k], wall_.id[k], wall_.px[k], wall_.py[k],
+                             -f[0],         -f[1],       wall_.stiffness[k]};
+  }
   /// Wall index and particle stable id of wall contact k.
   std::size_t wall_contact_wall(std::size_t k) const { return wall_.wall[k]; }
   std::uint32_t wall_contact_particle(std::size_t k) const { return wall_.id[k]; }
@@ -205,6 +223,7 @@ protected:
   struct WallContacts {
     std::vector<std::uint32_t> wall, i, id;
     std::vector<double> shear_force;
+    std::vector<double> px, py, stiffness; ///< wall point and k_n + k_s of the last update
   } wall_;
 
   // neighbour search state

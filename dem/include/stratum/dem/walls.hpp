@@ -3,6 +3,10 @@
 //  - segment walls (the Brazilian platens, later the coupling segments): a line segment A-B moving
 //    with a prescribed velocity; a disk touches the closest point of the segment, so the end points
 //    act as point contacts (issue 2 "including segment end points");
+//  - segment walls with linearly varying velocity (the coupling segments, spec continuum_coupling.md
+//    §4.3): the end points A and B move with their own velocities v_a, v_b (set_segment_motion), so
+//    the wall velocity at the point of parameter xi is (1 - xi) v_a + xi v_b and the segment spins
+//    at omega = ((B - A) x (v_b - v_a)) / L^2, which the contact uses to rotate its shear force;
 //  - vessel walls: a circle that keeps particles inside it, with a prescribed radial velocity
 //    (specimen genesis in a circular vessel).
 // Particle-wall contacts use the linear model (models/linear.hpp) with k_n = 2 E* (L = R_ball,
@@ -27,6 +31,10 @@ struct Wall {
   double vx = 0, vy = 0;      ///< prescribed translation velocity [m/s]
   double radial_velocity = 0; ///< vessel: dR/dt [m/s] (> 0 expands)
   LinearModel contact;        ///< particle-wall contact parameters (platens: friction 0, §2.3)
+  /// Segment with end-point velocities (va*, vb*) instead of the rigid translation (vx, vy).
+  bool end_velocities = false;
+  double vax = 0, vay = 0; ///< velocity of end A [m/s] (end_velocities only)
+  double vbx = 0, vby = 0; ///< velocity of end B [m/s] (end_velocities only)
 
   // ---- results of the last step (set by the simulation) ----
   double force_x = 0, force_y = 0; ///< total force the particles exert on the wall [N/m]
@@ -53,6 +61,12 @@ public:
   /// Index of the wall called `name`; throws std::out_of_range if none.
   std::size_t index_of(const std::string& name) const;
 
+  /// Places segment w at A-B with end velocities v_a, v_b (linearly varying velocity, spec §4.3)
+  /// and switches it to end-point velocities. Throws InvalidParameter for a non-finite value, a
+  /// zero-length segment or a vessel.
+  void set_segment_motion(std::size_t w, double ax, double ay, double bx, double by, double vax,
+                          double vay, double vbx, double vby);
+
   /// Moves every wall by its velocity over dt (segments translate, vessels change radius).
   void move(double dt);
 
@@ -61,6 +75,8 @@ public:
   bool closest_point(std::size_t w, double px, double py, double& qx, double& qy) const;
   /// Velocity of wall w at its point (qx, qy) [m/s].
   void velocity_at(std::size_t w, double qx, double qy, double& ux, double& uy) const;
+  /// Spin of wall w [rad/s]: ((B - A) x (v_b - v_a)) / L^2 for an end-velocity segment, else 0.
+  double angular_velocity(std::size_t w) const;
 
 private:
   std::vector<Wall> walls_;

@@ -1,0 +1,124 @@
+#pragma once
+// Specimen genesis by radius expansion (spec dem.md §6.1, Potyondy & Cundall 2004 style; paper [P]
+// §3.3), in a circular vessel (Brazilian discs) or a rectangular box (UCS specimens, tunnel
+// region).
+//
+// Procedure (pack_specimen):
+//  1. radii uniform in [R_min, R_max]; the particle count N and one common radius factor make
+//     Σ π R_i² = (1 − n_target)·A_vessel exactly (spec §6.1(2));
+//  2. random non-overlapping placement at R_i/m0 (random sequential addition, cell grid);
+//  3. expansion to R_i in n_expansion_stages geometric stages, each spread over steps_per_stage
+//     steps and followed by frictionless cycling (local damping 0.7, density scaling) to an
+//     unbalanced-force ratio of expansion_ratio_tolerance (spec §6.1(4) asks 1e-4; loosened for
+//     run time). The packing is then over-compressed (it jams near porosity 0.165);
+//  4. the isotropic locked-in stress σ0 by uniform radius scaling R ← R(1 + a), a = 0.8 (σ0 − σ̄)/S,
+//     with the affine S_σ = (1/2A) Σ_c K_n |l_c|² or, when smaller, the secant stiffness of the
+//     last step (spec §6.1(5)), cycling to equilibrium_ratio_tolerance before each measurement.
+//     While frictionless this only brings σ̄ within a factor 2 of σ0 (a frictionless packing at
+//     σ0/E* ≈ 3e-6 creeps and sheds its stress);
+//  5. floater reduction: particles with < 3 contacts grow by 1 % steps while the floater fraction
+//     exceeds its target and keeps falling (spec §6.1(6)); then σ0 is installed to stress_tolerance
+//     with the grain friction restored (final_friction, as fistPkg does), cycling to
+//     final_ratio_tolerance, so that the locked-in stress holds.
+// Bond installation, wall removal and the release are in bond_installation.hpp
+// (build_rock_specimen). Same parameters and seed → bitwise identical packing (the core is
+// deterministic for any thread count, and the random streams are seeded mt19937_64).
+//
+// The target porosity fixes N; the final porosity is the frictionless packing's jammed porosity at
+// σ0 (≈ 0.16 for this 2D radius ratio). A target that the packing cannot reach (|n − n_target| >
+// the porosity tolerance) is an error naming genesis.porosity, its value and what was reached.
+#include "stratum/dem/models/linear.hpp"
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace stratum::dem {
+
+enum class VesselShape { circle, rectangle };
+
+struct GenesisParameters {
+  VesselShape shape = VesselShape::circle;
+  double diameter = 50e-3;            ///< circle vessel diameter D [m] (spec §0.4: 50 mm)
+  double width = 50e-3;               ///< rectangle width W [m] (spec §8)
+  double height = 100e-3;             ///< rectangle height H [m] (spec §8)
+  double center_x = 0.0;              ///< vessel centre [m]
+  double center_y = 0.0;              ///< vessel centre [m]
+  double min_radius = 0.2e-3;         ///< R_min [m] ([P] Table 2, spec §0.4)
+  double radius_ratio = 1.66;         ///< R_max/R_min [-] ([P] Table 2)
+  double porosity = 0.16;             ///< target porosity n [-] (spec §6.1: typical 2D BPM)
+  double porosity_tolerance = 0.01;   ///< allowed |n − n_target| at the end [-] (issue test 4)
+  double locked_in_stress = 0.1e6;    ///< σ0 [Pa] (spec §9, PC2004)
+  double stress_tolerance = 0.1;      ///< relative tolerance on σ0 [-] (spec §6.1(5))
+  double density = 2800.0;            ///< grain density ρ [kg/m³] ([P] Table 2)
+  double effective_modulus = 30e9;    ///< grain and wall E* during packing [Pa] ([P] Table 2 E_c)
+  double stiffness_ratio = 2.5;       ///< κ* during packing [-] ([P] Table 2)
+  double local_damping = 0.7;         ///< local damping α during packing [-] (spec §1.3)
+  double initial_radius_factor = 1.6; ///< m0: particles are placed at R_i/m0 (spec §6.1(3))
+  int n_expansion_stages = 5; ///< sets the free growth rate: R/m0 → R in stages·steps_per_stage
+  int steps_per_stage = 400;  ///< steps (growth from R/m0 to R takes 2400 steps by default)
+  double expansion_ratio_tolerance = 2e-2;   ///< loose unbalanced-force ratio of the servo [-]
+  double equilibrium_ratio_tolerance = 5e-3; ///< ratio before each σ0 measurement [-]
+  double final_ratio_tolerance = 2e-3;       ///< ratio of the final σ0 iterations [-]
+  double final_friction = 0.5; ///< grain friction of the final σ0 iterations [-] ([P] Table 2 μ)
+  int max_relax_steps = 2500;  ///< cap on a relaxation
+  double approach_porosity =
+      0.0;               ///< expansion stops at porosity n_target + this, below jamming [-]
+  int calm_interval = 0; ///< zero all velocities every this many relaxation steps (0: never)
+  double max_growth_step = 1e-2;  ///< largest relative radius change of one σ0 iteration [-]
+  int stress_cycle_steps = 1500;  ///< cap on the cycling before each σ0 measurement
+  int max_stress_iterations = 40; ///< cap on σ0 radius-scaling iterations
+  double floater_fraction = 0.01; ///< target fraction of particles with < 3 contacts [-]
+  int max_floater_iterations = 2; ///< cap on floater growth rounds
+  std::uint64_t seed = 1;         ///< packing seed
+  int n_threads = 1;              ///< OpenMP threads (results do not depend on it)
+  bool verbose = false;           ///< progress lines on stderr
+
+  /// Throws InvalidParameter naming the field for a bad value (non-positive size, R_max/R_min < 1,
+  /// porosity outside (0.0931, 1): below the hexagonal limit no disc packing exists, ...).
+  void validate() const;
+  double max_radius() const { return min_radius * radius_ratio; }
+  double vessel_area() const;
+};
+
+/// What genesis reports (issue 3 "Report"), filled in stages by pack_specimen and
+/// build_rock_specimen.
+struct GenesisReport {
+  std::size_t n_particles = 0;
+  double porosity = 0.0;          ///< 1 − Σ π R²/A_vessel
+  double mean_coordination = 0.0; ///< 2 N_touching(ball-ball)/N_particles
+  double fabric_ratio = 0.0;      ///< λ_min/λ_max of Σ n⊗n over touching ball-ball contacts
+  double mean_stress = 0.0;       ///< locked-in mean stress σ̄ reached in the vessel [Pa]
+  double floater_fraction = 0.0;  ///< particles with < 3 contacts (ball-ball + wall)
+  std::size_t n_steps = 0;        ///< DEM steps used
+  int n_stress_iterations = 0;
+  // Filled by the bond installation (bond_installation.hpp):
+  std::size_t n_flat_joints = 0, n_bonded = 0, n_gapped = 0, n_slit = 0;
+  std::size_t n_smooth_joints = 0, n_smooth_joints_gapped = 0;
+  double mean_stress_after_release = 0.0; ///< σ̄ after wall removal and relaxation [Pa]
+  double wall_seconds = 0.0;              ///< wall-clock time of the genesis [s]
+  std::string summary() const;
+};
+
+/// A packed specimen: particles in the vessel with the locked-in stress (walls still there).
+struct Packing {
+  GenesisParameters parameters;
+  std::vector<double> x, y, radius; ///< centres and radii, in stable-id order [m]
+  GenesisReport report;
+};
+
+/// Thrown when genesis cannot reach a target (porosity, locked-in stress).
+class GenesisError : public std::runtime_error {
+public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Runs steps 1–5 of spec §6.1. Throws InvalidParameter for bad parameters and GenesisError for an
+/// unreachable porosity or locked-in stress.
+Packing pack_specimen(const GenesisParameters& parameters);
+
+/// Fabric ratio λ_min/λ_max of Σ n⊗n for the given unit normals (1 = isotropic).
+double fabric_eigenvalue_ratio(const std::vector<double>& nx, const std::vector<double>& ny);
+
+} // namespace stratum::dem

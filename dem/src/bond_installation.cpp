@@ -1,0 +1,230 @@
+#include "stratum/dem/bond_installation.hpp"
+
+#include "stratum/dem/parameter_check.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <unordered_map>
+
+namespace stratum::dem {
+
+void FlatJointInstallation::validate() const {
+  require_non_negative("flat_joint.gap_ratio [-]", gap_ratio);
+  require_in_closed("flat_joint.slit_fraction [-]", slit_fraction, 0.0, 1.0);
+  require_positive("flat_joint.tensile_strength_mean [Pa]", tensile_strength_mean);
+  require_non_negative("flat_joint.tensile_strength_sd [Pa]", tensile_strength_sd);
+  require_positive("flat_joint.cohesion_mean [Pa]", cohesion_mean);
+  require_non_negative("flat_joint.cohesion_sd [Pa]", cohesion_sd);
+}
+
+std::vector<InstallationPair> find_installation_pairs(const ParticleStore& p, double gap_ratio) {
+  require_non_negative("installation gap_ratio [-]", gap_ratio);
+  std::vector<InstallationPair> out;
+  if (p.size() < 2)
+    return out;
+  double rmax = 0.0, xmin = 1e300, ymin = 1e300;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    rmax = std::max(rmax, p.radius[i]);
+    xmin = std::min(xmin, p.x[i]);
+    ymin = std::min(ymin, p.y[i]);
+  }
+  // Cell ≥ the largest centre distance of an installed pair: 2 R_max + g_ratio R_max.
+  const double cell = (2.0 + gap_ratio) * rmax * 1.0001;
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> grid;
+  auto key = [](std::int64_t cx, std::int64_t cy) {
+    return (static_cast<std::uint64_t>(cx) << 32) ^ static_cast<std::uint64_t>(cy & 0xffffffff);
+  };
+  std::vector<std::int64_t> cxs(p.size()), cys(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    cxs[i] = static_cast<std::int64_t>((p.x[i] - xmin) / cell);
+    cys[i] = static_cast<std::int64_t>((p.y[i] - ymin) / cell);
+    grid[key(cxs[i], cys[i])].push_back(static_cast<std::uint32_t>(i));
+  }
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    for (std::int64_t dx = -1; dx <= 1; ++dx) {
+      for (std::int64_t dy = -1; dy <= 1; ++dy) {
+        auto it = grid.find(key(cxs[i] + dx, cys[i] + dy));
+        if (it == grid.end())
+          continue;
+        for (std::uint32_t j : it->second) {
+          if (p.id[j] <= p.id[i])
+            continue;
+          const double d = std::hypot(p.x[j] - p.x[i], p.y[j] - p.y[i]);
+          const double gap = d - p.radius[i] - p.radius[j];
+          if (gap < gap_ratio * std::min(p.radius[i], p.radius[j])) {
+            out.push_back({p.id[i], p.id[j], gap});
+          }
+        }
+      }
+    }
+  }
+  std::sort(out.begin(), out.end(), [](const InstallationPair& a, const InstallationPair& b) {
+    return a.id1 != b.id1 ? a.id1 < b.id1 : a.id2 < b.id2;
+  });
+  return out;
+}
+
+namespace {
+
+// Gaussian draw kept positive by redrawing (spec §0.1: with sd/mean = 0.2 a redraw happens with
+// probability 3e-7). std::normal_distribution is deterministic for a given standard library.
+double positive_gaussian(std::mt19937_64& rng, double mean, double sd) {
+  std::normal_distribution<double> g(mean, sd);
+  for (int k = 0; k < 1000; ++k) {
+    const double v = g(rng);
+    if (v > 0.0)
+      return v;
+  }
+  return mean; // unreachable for mean > 0 (each draw is positive with probability > 1/2)
+}
+
+PairKinematics kinematics_of(const RockSimulation& sim, std::uint32_t id1, std::uint32_t id2) {
+  const ParticleStore& p = sim.particles();
+  return pair_kinematics(p, p.index_of(id1), p.index_of(id2));
+}
+
+} // namespace
+
+InstallationCounts install_flat_joints(RockSimulation& sim, const FlatJointInstallation& inst) {
+  inst.validate();
+  const std::vector<InstallationPair> pairs =
+      find_installation_pairs(sim.particles(), inst.gap_ratio);
+  InstallationCounts counts;
+  counts.n_flat_joints = pairs.size();
+  std::vector<std::size_t> touching;
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    if (pairs[k].gap <= 0.0)
+      touching.push_back(k);
+  }
+  counts.n_touching = touching.size();
+  // Slit selection: N_S of the touching pairs by a seeded Fisher–Yates partial shuffle.
+  const double base =
+      static_cast<double>(inst.slit_fraction_of_touching ? touching.size() : pairs.size());
+  const std::size_t n_slit =
+      std::min(touching.size(), static_cast<std::size_t>(std::llround(inst.slit_fraction * base)));
+  std::mt19937_64 slit_rng(inst.slit_seed);
+  for (std::size_t k = 0; k < n_slit; ++k) {
+    std::uniform_int_distribution<std::size_t> pick(k, touching.size() - 1);
+    std::swap(touching[k], touching[pick(slit_rng)]);
+  }
+  std::vector<std::uint8_t> is_slit(pairs.size(), 0);
+  for (std::size_t k = 0; k < n_slit; ++k)
+    is_slit[touching[k]] = 1;
+
+  std::mt19937_64 strength_rng(inst.strength_seed);
+  FlatJointBatch& fj = sim.batch<FlatJointBatch>();
+  fj.erase_gap_ratio = inst.gap_ratio;
+  fj.default_tensile_strength = inst.tensile_strength_mean;
+  fj.default_cohesion = inst.cohesion_mean;
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    // Strengths for every FJ contact, in pair order, σ_c then c (independent streams of one RNG).
+    const double sc =
+        positive_gaussian(strength_rng, inst.tensile_strength_mean, inst.tensile_strength_sd);
+    const double coh = positive_gaussian(strength_rng, inst.cohesion_mean, inst.cohesion_sd);
+    FlatJointType type = FlatJointType::bonded;
+    if (pairs[k].gap > 0.0) {
+      type = FlatJointType::gapped;
+      ++counts.n_gapped;
+    } else if (is_slit[k]) {
+      type = FlatJointType::slit;
+      ++counts.n_slit;
+    } else {
+      ++counts.n_bonded;
+    }
+    const std::uint32_t slot = sim.install_contact<FlatJointBatch>(pairs[k].id1, pairs[k].id2);
+    fj.model.set_installation(slot, kinematics_of(sim, pairs[k].id1, pairs[k].id2), type, sc, coh);
+  }
+  return counts;
+}
+
+void install_smooth_joints(RockSimulation& sim, const std::vector<JointSet>& sets, double gap_ratio,
+                           InstallationCounts& counts) {
+  for (const JointSet& s : sets)
+    s.validate();
+  require_non_negative("smooth_joint installation gap_ratio [-]", gap_ratio);
+  SmoothJointBatch& sj = sim.batch<SmoothJointBatch>();
+  sj.joint_sets = sets;
+  sj.erase_gap_ratio = gap_ratio;
+  if (sets.empty())
+    return;
+  const ParticleStore& p = sim.particles();
+  const FlatJointBatch& fj = sim.batch<FlatJointBatch>();
+  const std::uint32_t fj_index = RockSimulation::batch_index<FlatJointBatch>();
+  for (const InstallationPair& pr : find_installation_pairs(p, gap_ratio)) {
+    const std::uint32_t a = p.index_of(pr.id1), b = p.index_of(pr.id2);
+    const auto cross = find_joint_crossing(sets, p.x[a], p.y[a], p.x[b], p.y[b]);
+    if (!cross)
+      continue;
+    // The FJ this SJ replaces no longer counts in B/G/S.
+    if (const PairSlot* s = sim.registry().find(make_pair_key(pr.id1, pr.id2));
+        s != nullptr && s->batch == fj_index) {
+      switch (fj.model.type(s->slot)) {
+      case FlatJointType::bonded:
+        --counts.n_bonded;
+        break;
+      case FlatJointType::gapped:
+        --counts.n_gapped;
+        break;
+      case FlatJointType::slit:
+        --counts.n_slit;
+        break;
+      }
+      --counts.n_flat_joints;
+    }
+    const std::uint32_t slot = sim.install_contact<SmoothJointBatch>(pr.id1, pr.id2);
+    sj.model.set_installation(slot, pair_kinematics(p, a, b), cross->nx, cross->ny, true);
+    ++counts.n_smooth_joints;
+    counts.n_smooth_joints_gapped += pr.gap > 0.0 ? 1 : 0;
+  }
+}
+
+void use_rock_new_pair_policy(RockSimulation& sim) {
+  const std::uint32_t sj_index = RockSimulation::batch_index<SmoothJointBatch>();
+  const std::vector<JointSet>* sets = &sim.batch<SmoothJointBatch>().joint_sets;
+  sim.set_new_pair_policy([sets, sj_index](const NewPair& np, const ParticleStore& p) {
+    const auto cross = find_joint_crossing(*sets, p.x[np.i1], p.y[np.i1], p.x[np.i2], p.y[np.i2]);
+    return cross ? sj_index : std::uint32_t{0};
+  });
+}
+
+std::unique_ptr<RockSimulation> build_rock_specimen(const Packing& packing,
+                                                    const RockSpecimenParameters& rp,
+                                                    GenesisReport& report) {
+  rp.installation.validate();
+  rp.particle_contact.validate("linear");
+  SimulationSettings settings;
+  settings.n_threads = rp.n_threads;
+  settings.track_energy = false;
+  auto sim = std::make_unique<RockSimulation>(settings);
+  sim->linear_model() = rp.particle_contact;
+  sim->batch<FlatJointBatch>().model = FlatJointModel(rp.flat_joint);
+  sim->batch<SmoothJointBatch>().model = SmoothJointModel(rp.smooth_joint);
+  for (std::size_t i = 0; i < packing.x.size(); ++i) {
+    sim->particles().add(packing.x[i], packing.y[i], packing.radius[i], packing.parameters.density);
+  }
+  InstallationCounts c = install_flat_joints(*sim, rp.installation);
+  install_smooth_joints(*sim, rp.joint_sets, rp.installation.gap_ratio, c);
+  use_rock_new_pair_policy(*sim);
+  report.n_flat_joints = c.n_flat_joints;
+  report.n_bonded = c.n_bonded;
+  report.n_gapped = c.n_gapped;
+  report.n_slit = c.n_slit;
+  report.n_smooth_joints = c.n_smooth_joints;
+  report.n_smooth_joints_gapped = c.n_smooth_joints_gapped;
+  // Release (spec §6.1(8)): no walls, real masses, cycle to equilibrium.
+  for (int s = 0; s < rp.max_release_steps; s += 50) {
+    sim->run(50);
+    if (sim->unbalanced_force_ratio() < rp.release_ratio_tolerance)
+      break;
+  }
+  const GenesisParameters& gp = packing.parameters;
+  // Interior measurement circle (half the specimen size): the free rim carries no normal stress.
+  const double r_meas =
+      0.25 * (gp.shape == VesselShape::circle ? gp.diameter : std::min(gp.width, gp.height));
+  const Stress2D s = sim->measure_stress(StressRegion::circle(gp.center_x, gp.center_y, r_meas));
+  report.mean_stress_after_release = 0.5 * (s.xx + s.yy);
+  return sim;
+}
+
+} // namespace stratum::dem
