@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <numbers>
 #include <random>
 #include <sstream>
@@ -54,21 +55,22 @@ void GenesisParameters::validate() const {
   require_positive("genesis.expansion_ratio_tolerance [-]", expansion_ratio_tolerance);
   require_positive("genesis.equilibrium_ratio_tolerance [-]", equilibrium_ratio_tolerance);
   require_positive("genesis.final_ratio_tolerance [-]", final_ratio_tolerance);
-  require_non_negative("genesis.final_friction [-]", final_friction);
-  if (stress_cycle_steps < 1) {
-    throw InvalidParameter("genesis.stress_cycle_steps", stress_cycle_steps, "must be >= 1");
-  }
-  if (max_stress_iterations < 1) {
-    throw InvalidParameter("genesis.max_stress_iterations", max_stress_iterations, "must be >= 1");
+  if (check_interval < 1) {
+    throw InvalidParameter("genesis.check_interval", check_interval, "must be >= 1");
   }
   if (max_relax_steps < 1) {
     throw InvalidParameter("genesis.max_relax_steps", max_relax_steps, "must be >= 1");
+  }
+  require_in_left_open("genesis.max_growth_step [-]", max_growth_step, 0.0, 0.5);
+  if (max_stress_iterations < 1) {
+    throw InvalidParameter("genesis.max_stress_iterations", max_stress_iterations, "must be >= 1");
   }
   require_in_closed("genesis.floater_fraction [-]", floater_fraction, 0.0, 1.0);
   if (max_floater_iterations < 0) {
     throw InvalidParameter("genesis.max_floater_iterations", max_floater_iterations,
                            "must be >= 0");
   }
+  require_in_left_open("genesis.max_floater_growth [-]", max_floater_growth, 0.0, 0.5);
   if (n_threads < 1) {
     throw InvalidParameter("genesis.n_threads", n_threads, "must be >= 1");
   }
@@ -96,7 +98,7 @@ std::string GenesisReport::summary() const {
        << "), SJ " << n_smooth_joints << " (of them gapped " << n_smooth_joints_gapped
        << "), mean stress after release " << mean_stress_after_release << " Pa";
   }
-  os << ", wall time " << wall_seconds << " s";
+  os << ", wall time " << wall_seconds << " s, CPU " << cpu_seconds << " s";
   return os.str();
 }
 
@@ -177,6 +179,14 @@ void place_particles(const GenesisParameters& gp, const std::vector<double>& r,
   }
 }
 
+// FIRE constants (Bitzek et al. 2006, PRL 97:170201, their Table): start mixing α_start, its decay
+// f_α, the number of downhill steps N_min before α decays. The timestep adaptation of FIRE is not
+// used: with density scaling every body already runs at its own stability limit (spec §1.5), so a
+// larger dt would only mean larger inertial masses.
+constexpr double fire_alpha_start = 0.1;
+constexpr double fire_alpha_decay = 0.99;
+constexpr int fire_n_min = 5;
+
 class Packer {
 public:
   Packer(const GenesisParameters& gp, const std::vector<double>& x, const std::vector<double>& y,
@@ -197,48 +207,49 @@ public:
     for (std::size_t i = 0; i < x.size(); ++i) {
       sim_.particles().add(x[i], y[i], r[i] / gp.initial_radius_factor, gp.density);
     }
-    target_r_ = r;
   }
 
   static SimulationSettings settings(const GenesisParameters& gp) {
     SimulationSettings s;
+    // Local damping (spec §1.3, α = 0.7) plus the FIRE velocity update of fire_step(): local
+    // damping is force-proportional, so alone it never stops a rattler in free flight (which keeps
+    // a kinetic pressure that hides σ0); FIRE's restart on uphill motion does. FIRE without local
+    // damping was tried and gained energy until it blew up (suspected cause: the density-scaled
+    // masses are re-set at every neighbour rebuild while the velocities are kept).
     s.local_damping = gp.local_damping;
-    // Density scaling (spec §1.5): packing has no rate meaning, so every particle runs at its own
-    // stability limit with one common step, dt = 0.8 sqrt(m_min/k_wall) for the smallest grain.
-    const double m_min = gp.density * std::numbers::pi * gp.min_radius * gp.min_radius /
-                         (gp.initial_radius_factor * gp.initial_radius_factor);
-    s.density_scaling_timestep = 0.8 * std::sqrt(m_min / (2.0 * gp.effective_modulus));
+    // Density scaling, PFC "scaled" mode (spec §1.5): packing has no rate meaning, so one common dt
+    // is chosen large enough that every body with a neighbour gets a scaled inertial mass that puts
+    // it exactly at its own stability limit (uniform convergence per step). The core scales only
+    // up, so dt/S must exceed sqrt(m_i/K_i) of every body: a disc of R_max with one neighbour has
+    // K ≥ 2 E*/(1 + R_max/R_min), hence dt = max(1, 0.4 sqrt(1 + ratio)) sqrt(2 m_max/E*) with
+    // margin for floaters grown beyond R_max.
+    const double r_max = gp.max_radius();
+    const double m_max = gp.density * std::numbers::pi * r_max * r_max;
+    s.density_scaling_timestep = std::max(1.0, 0.4 * std::sqrt(1.0 + gp.radius_ratio)) *
+                                 std::sqrt(2.0 * m_max / gp.effective_modulus);
     s.n_threads = gp.n_threads;
     s.track_energy = false;
-    s.timestep_interval = 50;
+    s.timestep_interval = gp.check_interval;
     return s;
   }
 
   // Spec §6.1(4): grows every radius from R/m0 to R in n_stages geometric increments, each spread
-  // over n_grow steps and followed by cycling until the unbalanced-force ratio is below the
-  // expansion tolerance (at most max_relax_steps).
-  void expand(int n_stages, int n_grow) {
-    const double per_step = std::pow(gp_.initial_radius_factor, 1.0 / (n_stages * n_grow));
+  // over n_grow steps and followed by relaxation to the expansion tolerance.
+  void expand(const std::vector<double>& target_r, int n_stages, int n_grow) {
+    const double m0 = gp_.initial_radius_factor;
     ParticleStore& p = sim_.particles();
     for (int st = 0; st < n_stages; ++st) {
-      for (int k = 0; k < n_grow; ++k) {
+      for (int k = 1; k <= n_grow; ++k) {
+        // Radius as a function of the step, so no round-off accumulates.
+        const double e = (st * n_grow + k) / static_cast<double>(n_stages * n_grow);
+        const double f = std::pow(m0, e - 1.0);
         for (std::size_t i = 0; i < p.size(); ++i) {
-          p.set_radius(i, p.radius[i] * per_step);
+          p.set_radius(i, target_r[p.id[i]] * f);
         }
-        sim_.step();
-      }
-      if (st + 1 == n_stages) {
-        for (std::size_t i = 0; i < p.size(); ++i) {
-          p.set_radius(i, target_r_[p.id[i]]); // remove the round-off of the repeated products
-        }
+        fire_step();
       }
       relax(gp_.expansion_ratio_tolerance, gp_.max_relax_steps);
     }
-  }
-
-  void scale_targets(double s) {
-    for (double& t : target_r_)
-      t *= s;
   }
 
   void scale_radii(double s) {
@@ -246,30 +257,52 @@ public:
     for (std::size_t k = 0; k < p.size(); ++k) {
       p.set_radius(k, p.radius[k] * s);
     }
-    for (double& t : target_r_)
-      t *= s;
   }
 
-  // Cycles until the unbalanced-force ratio is below tol (checked every 25 steps) or max steps.
-  // Every 100 steps the particles are "calmed" (velocities and spins set to zero, as PFC's `calm`
-  // in genesis scripts): local damping acts through forces only, so rattlers in free flight would
-  // otherwise keep a kinetic pressure of order 0.05 MPa that hides the locked-in stress.
-  void relax(double tol, int max_steps) {
-    for (int s = 0; s < max_steps; s += 25) {
-      if (gp_.calm_interval > 0 && s % gp_.calm_interval == 0)
-        calm();
-      sim_.run(25);
-      if (sim_.unbalanced_force_ratio() < tol)
-        return;
+  // One step of FIRE: the core's leapfrog step (with local damping), then the FIRE velocity update
+  // with the power P = F·v: downhill, v ← (1 − α) v + α |v| â (â = a/|a|, a = F/m_inertial);
+  // uphill, all velocities are zeroed and α restarts. Sums in storage order: deterministic.
+  void fire_step() {
+    sim_.step();
+    ParticleStore& p = sim_.particles();
+    const std::size_t n = p.size();
+    double power = 0.0, v2 = 0.0, a2 = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      power += p.fx[i] * p.vx[i] + p.fy[i] * p.vy[i];
+      v2 += p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i];
+      const double ax = p.fx[i] * p.inv_mass[i], ay = p.fy[i] * p.inv_mass[i];
+      a2 += ax * ax + ay * ay;
+    }
+    if (power > 0.0) {
+      if (a2 > 0.0) {
+        const double c = fire_alpha_ * std::sqrt(v2 / a2);
+        for (std::size_t i = 0; i < n; ++i) {
+          p.vx[i] = (1.0 - fire_alpha_) * p.vx[i] + c * p.fx[i] * p.inv_mass[i];
+          p.vy[i] = (1.0 - fire_alpha_) * p.vy[i] + c * p.fy[i] * p.inv_mass[i];
+        }
+      }
+      if (++fire_downhill_ > fire_n_min)
+        fire_alpha_ *= fire_alpha_decay;
+    } else {
+      calm();
+      fire_alpha_ = fire_alpha_start;
+      fire_downhill_ = 0;
     }
   }
 
-  void settle(int n_steps, double tol) {
-    for (int s = 0; s < n_steps; s += 25) {
-      sim_.run(25);
+  // FIRE steps until the unbalanced-force ratio is below tol (checked every check_interval steps)
+  // or max_steps. Returns the steps used.
+  int relax(double tol, int max_steps) {
+    const int every = gp_.check_interval;
+    int s = 0;
+    while (s < max_steps) {
+      for (int k = 0; k < every; ++k)
+        fire_step();
+      s += every;
       if (sim_.unbalanced_force_ratio() < tol)
-        return;
+        break;
     }
+    return s;
   }
 
   void calm() {
@@ -314,11 +347,30 @@ public:
         sum += lin.model.normal_stiffness(p.radius[a], p.radius[b]) * l * l;
       }
     }
-    const std::vector<int> nc = wall_contacts();
+    const std::vector<double> gw = wall_gaps();
     for (std::size_t i = 0; i < p.size(); ++i) {
-      sum += nc[i] * lin.model.wall_normal_stiffness() * p.radius[i] * p.radius[i];
+      if (gw[i] < 0.0)
+        sum += lin.model.wall_normal_stiffness() * p.radius[i] * p.radius[i];
     }
     return sum / (2.0 * gp_.vessel_area());
+  }
+
+  // Per particle, the gap to the nearest vessel wall [m] (< 0: touching). For the rectangle the
+  // second wall of a corner particle is counted by wall_contacts().
+  std::vector<double> wall_gaps() const {
+    const ParticleStore& p = sim_.particles();
+    std::vector<double> g(p.size(), 0.0);
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      if (gp_.shape == VesselShape::circle) {
+        g[i] = 0.5 * gp_.diameter - std::hypot(p.x[i] - gp_.center_x, p.y[i] - gp_.center_y) -
+               p.radius[i];
+      } else {
+        const double dx = 0.5 * gp_.width - std::abs(p.x[i] - gp_.center_x);
+        const double dy = 0.5 * gp_.height - std::abs(p.y[i] - gp_.center_y);
+        g[i] = std::min(dx, dy) - p.radius[i];
+      }
+    }
+    return g;
   }
 
   std::vector<int> wall_contacts() const {
@@ -339,7 +391,9 @@ public:
     return nc;
   }
 
-  // Touching contacts per particle (ball-ball + wall), and the ball-ball normals.
+  // Touching contacts per particle (ball-ball + wall), and the ball-ball normals. Touching means
+  // gap < 0, i.e. a contact that carries force; the bond installation (bond_installation.cpp)
+  // calls gap ≤ 0 touching, which differs only for an exact zero.
   std::vector<int> coordination(std::vector<double>* nx = nullptr,
                                 std::vector<double>* ny = nullptr,
                                 std::size_t* n_ball_ball = nullptr) const {
@@ -366,34 +420,51 @@ public:
     return nc;
   }
 
-  // Locked-in stress by uniform radius scaling (spec §6.1(5)): cycle (at most n_cycle steps, or
-  // until the unbalanced-force ratio is below ratio_tol), measure σ̄, and scale R ← R(1 + a) with
-  // a = 0.8 (σ0 − σ̄)/S_σ. The affine S_σ over-estimates the stiffness of a granular packing, so the
-  // steps undershoot and σ̄ approaches σ0 from one side without unjamming the packing; ±1 % limits
-  // a step while S_σ ≈ 0 (a loose packing). Returns the number of iterations used.
-  int install_stress(double ratio_tol, int n_cycle, int max_iterations, double tolerance) {
+  double floater_fraction() const {
+    const std::vector<int> nc = coordination();
+    std::size_t n_float = 0;
+    for (int v : nc)
+      n_float += v < 3 ? 1 : 0;
+    return static_cast<double>(n_float) / static_cast<double>(nc.size());
+  }
+
+  // Locked-in stress by uniform radius scaling (spec §6.1(5)): relax (FIRE) to the ratio
+  // tolerance, measure σ̄, and scale R ← R(1 + a) with a = 0.8 (σ0 − σ̄)/S_σ. The affine S_σ
+  // over-estimates the stiffness of a granular packing, so the steps undershoot and σ̄ approaches
+  // σ0 from one side; near jamming the secant stiffness of the last step is used when smaller.
+  // Returns the number of iterations used.
+  int install_stress(double ratio_tol, int max_iterations, double tolerance) {
     const double s0 = gp_.locked_in_stress;
     double s_prev = 0.0, a_prev = 0.0;
+    // Every measurement is taken after relaxing to ratio_tol (or max_relax_steps): a frictionless
+    // packing near jamming measured before it settles reads high and then sheds stress (measured
+    // with a coarser ratio far from σ0: the servo then oscillated around σ0 for tens of thousands
+    // of steps).
     for (int it = 0; it < max_iterations; ++it) {
-      settle(n_cycle, ratio_tol);
+      const int used = relax(ratio_tol, gp_.max_relax_steps);
       const double s = mean_stress();
       if (gp_.verbose) {
-        std::fprintf(stderr, "stress iteration %d: stress %.4g ratio %.3g porosity %.5g\n", it, s,
-                     sim_.unbalanced_force_ratio(), porosity());
+        std::fprintf(stderr,
+                     "stress iteration %d: %d steps, stress %.4g ratio %.3g porosity %.5g "
+                     "floaters %.4f\n",
+                     it, used, s, sim_.unbalanced_force_ratio(), porosity(), floater_fraction());
       }
       if (std::abs(s - s0) <= tolerance * s0) {
         return it + 1;
       }
       double sens = stress_sensitivity();
-      // Secant stiffness from the last step, when it is a usable estimate: near jamming the packing
-      // is much softer than affine, and the affine steps alone would crawl.
       if (a_prev != 0.0) {
+        // Near jamming the packing is far softer than affine, and while it still settles σ̄ may
+        // even move against the last step (secant ≤ 0): then 2.5× the affine step is taken, or
+        // the affine steps would not keep up with the settling (5× overshot and oscillated).
         const double secant = (s - s_prev) / a_prev;
-        if (secant > 0.0) {
-          sens = std::clamp(secant, 0.2 * sens, sens);
-        }
+        sens = secant > 0.0 ? std::clamp(secant, 0.2 * sens, sens) : 0.4 * sens;
       }
-      double a = sens > 0.0 ? 0.8 * (s0 - s) / sens : gp_.max_growth_step;
+      // Far above σ0 the full step: S_σ (affine or secant) over-estimates the stiffness of the
+      // unloading packing, so the step still undershoots. Near σ0 a gain of 0.8 keeps it from
+      // overshooting into an unjammed state.
+      const double gain = s > 10.0 * s0 ? 1.0 : 0.8;
+      double a = sens > 0.0 ? gain * (s0 - s) / sens : gp_.max_growth_step;
       a = std::clamp(a, -gp_.max_growth_step, gp_.max_growth_step);
       scale_radii(1.0 + a);
       s_prev = s;
@@ -402,26 +473,54 @@ public:
     return max_iterations;
   }
 
-  void reduce_floaters() {
-    double last = 2.0;
+  // Floater reduction (spec §6.1(6)), geometric form: a particle with < 3 contacts (ball-ball +
+  // wall) grows so that its third-nearest neighbour surface (or wall) just touches it, by at most
+  // max_floater_growth of its radius; then the packing relaxes and σ0 is re-installed. Growing by
+  // the measured gap instead of PC2004's fixed 1 % steps matters here: at σ0/E* ≈ 3e-6 the
+  // overlaps are ~1e-5 R, so a 1 % step over-compresses the packing by a factor ~1000. Neighbours
+  // are those of the Verlet list (within the skin); a floater with fewer grows by the cap.
+  // Returns the rounds used.
+  int reduce_floaters() {
+    int rounds = 0;
     for (int it = 0; it < gp_.max_floater_iterations; ++it) {
       const std::vector<int> nc = coordination();
       std::size_t n_float = 0;
       for (int v : nc)
         n_float += v < 3 ? 1 : 0;
-      const double frac = static_cast<double>(n_float) / static_cast<double>(nc.size());
-      if (frac <= gp_.floater_fraction || frac >= last)
-        return;
-      last = frac;
+      if (static_cast<double>(n_float) <= gp_.floater_fraction * static_cast<double>(nc.size()))
+        break;
       ParticleStore& p = sim_.particles();
-      for (std::size_t k = 0; k < p.size(); ++k) {
-        if (nc[k] < 3) {
-          p.set_radius(k, p.radius[k] * 1.01);
-          target_r_[p.id[k]] *= 1.01;
-        }
+      const LinearBatch& lin = sim_.linear();
+      std::vector<std::vector<double>> gaps(p.size());
+      const std::vector<double> gw = wall_gaps();
+      for (std::size_t c = 0; c < lin.pairs.size(); ++c) {
+        const std::uint32_t a = lin.pairs.i1[c], b = lin.pairs.i2[c];
+        const double g = std::hypot(p.x[b] - p.x[a], p.y[b] - p.y[a]) - p.radius[a] - p.radius[b];
+        if (nc[a] < 3)
+          gaps[a].push_back(g);
+        if (nc[b] < 3)
+          gaps[b].push_back(g);
       }
-      relax(gp_.equilibrium_ratio_tolerance, gp_.max_relax_steps / 8);
+      for (std::size_t i = 0; i < p.size(); ++i) {
+        if (nc[i] >= 3)
+          continue;
+        std::vector<double>& g = gaps[i];
+        g.push_back(gw[i]);
+        const double cap = gp_.max_floater_growth * p.radius[i];
+        double grow = cap;
+        if (g.size() >= 3) {
+          std::nth_element(g.begin(), g.begin() + 2, g.end());
+          // Just touching: the floater's present contacts gain the same overlap, which the
+          // relaxation and σ0 re-installation settle.
+          grow = std::min(cap, std::max(0.0, g[2]));
+        }
+        p.set_radius(i, p.radius[i] + grow);
+      }
+      ++rounds;
+      install_stress(gp_.equilibrium_ratio_tolerance, gp_.max_stress_iterations,
+                     gp_.stress_tolerance);
     }
+    return rounds;
   }
 
   LinearSimulation& sim() { return sim_; }
@@ -429,7 +528,8 @@ public:
 private:
   const GenesisParameters& gp_;
   LinearSimulation sim_;
-  std::vector<double> target_r_;
+  double fire_alpha_ = fire_alpha_start;
+  int fire_downhill_ = 0;
 };
 
 } // namespace
@@ -437,6 +537,7 @@ private:
 Packing pack_specimen(const GenesisParameters& gp) {
   gp.validate();
   const auto t0 = Clock::now();
+  const std::clock_t c0 = std::clock();
   std::mt19937_64 rng(gp.seed);
   const double area = gp.vessel_area();
   const double rmin = gp.min_radius, rmax = gp.max_radius();
@@ -463,35 +564,30 @@ Packing pack_specimen(const GenesisParameters& gp) {
   std::vector<double> x, y;
   place_particles(gp, r, rng, x, y);
 
+  // x, y were placed for the target radii r (stable id = index).
   Packer packer(gp, x, y, r);
   GenesisReport rep;
-  // Expansion to a loose state just below jamming (porosity n_target + approach_porosity), then
-  // growth from below to σ0 (a packing brought to σ0 from below keeps its contact network; one
-  // over-compressed and shrunk back loses most contacts and needs far more cycling to re-jam).
-  const double f_start =
-      std::sqrt((1.0 - gp.porosity - gp.approach_porosity) / (1.0 - gp.porosity));
-  packer.scale_targets(f_start);
-  packer.expand(gp.n_expansion_stages, gp.steps_per_stage);
+  // §6.1(4): frictionless expansion to the target radii. Porosity n_target is denser than the
+  // jamming porosity of a frictionless random packing (≈ 0.165 for this size ratio), so the
+  // packing ends over-compressed (σ̄ ~ 1e-3 E*), where FIRE equilibrates it quickly.
+  packer.expand(r, gp.n_expansion_stages, gp.steps_per_stage);
   if (gp.verbose) {
-    std::fprintf(stderr, "after expansion: step %zu stress %.4g porosity %.5g\n",
+    std::fprintf(stderr, "after expansion: step %zu stress %.4g ratio %.3g porosity %.5g\n",
                  static_cast<std::size_t>(packer.sim().step_count()), packer.mean_stress(),
-                 packer.porosity());
+                 packer.sim().unbalanced_force_ratio(), packer.porosity());
   }
-  // Frictionless: only down to the order of σ0 (within a factor 2); close to jamming a
-  // frictionless packing creeps, so the accurate installation is the frictional one below.
-  rep.n_stress_iterations = packer.install_stress(
-      gp.equilibrium_ratio_tolerance, gp.stress_cycle_steps, gp.max_stress_iterations, 1.0);
-  if (gp.max_floater_iterations > 0) {
-    packer.reduce_floaters();
-  }
-  // Final installation with the grain friction restored (as fistPkg and box_packing.hpp do): a
-  // frictionless packing this close to jamming (σ0/E* ≈ 3e-6) creeps and sheds its stress, a
-  // frictional one holds it. Porosity and fabric come from the frictionless stages.
-  packer.sim().linear_model().friction = gp.final_friction;
-  rep.n_stress_iterations += packer.install_stress(gp.final_ratio_tolerance, gp.stress_cycle_steps,
+  // §6.1(5): σ0 by uniform radius scaling, frictionless, each measurement at equilibrium.
+  rep.n_stress_iterations = packer.install_stress(gp.equilibrium_ratio_tolerance,
+                                                  gp.max_stress_iterations, gp.stress_tolerance);
+  // §6.1(6): floater reduction (each round re-installs σ0).
+  packer.reduce_floaters();
+  // Final σ0 check at final_ratio_tolerance (spec §6.1(4) asks 1e-4; the default 1e-3, or
+  // max_relax_steps, for run time: the frictionless packing at σ0/E* ≈ 3e-6 settles slowly).
+  rep.n_stress_iterations += packer.install_stress(gp.final_ratio_tolerance,
                                                    gp.max_stress_iterations, gp.stress_tolerance);
   LinearSimulation& sim = packer.sim();
-  sim.step(); // forces of the final radii
+  packer.calm();        // the specimen is handed over at rest
+  sim.compute_forces(); // forces of the final positions (v = 0: no history change)
 
   Packing out;
   out.parameters = gp;
@@ -520,6 +616,7 @@ Packing pack_specimen(const GenesisParameters& gp) {
   rep.floater_fraction = static_cast<double>(n_float) / static_cast<double>(p.size());
   rep.n_steps = sim.step_count();
   rep.wall_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  rep.cpu_seconds = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
   out.report = rep;
   if (std::abs(rep.porosity - gp.porosity) > gp.porosity_tolerance) {
     std::ostringstream os;

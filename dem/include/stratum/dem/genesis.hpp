@@ -3,23 +3,22 @@
 // §3.3), in a circular vessel (Brazilian discs) or a rectangular box (UCS specimens, tunnel
 // region).
 //
-// Procedure (pack_specimen):
+// Procedure (pack_specimen), frictionless throughout (grains and walls, spec §6.1(4)):
 //  1. radii uniform in [R_min, R_max]; the particle count N and one common radius factor make
 //     Σ π R_i² = (1 − n_target)·A_vessel exactly (spec §6.1(2));
 //  2. random non-overlapping placement at R_i/m0 (random sequential addition, cell grid);
 //  3. expansion to R_i in n_expansion_stages geometric stages, each spread over steps_per_stage
-//     steps and followed by frictionless cycling (local damping 0.7, density scaling) to an
-//     unbalanced-force ratio of expansion_ratio_tolerance (spec §6.1(4) asks 1e-4; loosened for
-//     run time). The packing is then over-compressed (it jams near porosity 0.165);
-//  4. the isotropic locked-in stress σ0 by uniform radius scaling R ← R(1 + a), a = 0.8 (σ0 − σ̄)/S,
-//     with the affine S_σ = (1/2A) Σ_c K_n |l_c|² or, when smaller, the secant stiffness of the
-//     last step (spec §6.1(5)), cycling to equilibrium_ratio_tolerance before each measurement.
-//     While frictionless this only brings σ̄ within a factor 2 of σ0 (a frictionless packing at
-//     σ0/E* ≈ 3e-6 creeps and sheds its stress);
-//  5. floater reduction: particles with < 3 contacts grow by 1 % steps while the floater fraction
-//     exceeds its target and keeps falling (spec §6.1(6)); then σ0 is installed to stress_tolerance
-//     with the grain friction restored (final_friction, as fistPkg does), cycling to
-//     final_ratio_tolerance, so that the locked-in stress holds.
+//     steps and followed by relaxation to expansion_ratio_tolerance. The packing is then
+//     over-compressed (a frictionless random packing jams near porosity 0.165–0.17);
+//  4. σ0 by uniform radius scaling R ← R(1 + a), a = 0.8 (σ0 − σ̄)/S, with the affine
+//     S_σ = (1/2A) Σ_c K_n |l_c|² or, when smaller, the secant stiffness of the last step (spec
+//     §6.1(5)), relaxing to equilibrium_ratio_tolerance before each measurement;
+//  5. floater reduction (spec §6.1(6)), geometric: each particle with < 3 contacts grows until its
+//     third-nearest neighbour (or wall) touches it, then σ0 is re-installed;
+//  6. a final σ0 check at final_ratio_tolerance; the specimen is handed over at rest (v = 0).
+// Every relaxation is density-scaled (spec §1.5, PFC "scaled" mode: one large dt, each body's
+// inertial mass at its own stability limit) with local damping and FIRE velocity control (Bitzek
+// et al. 2006), checked every check_interval steps. Contacts count as touching when gap < 0.
 // Bond installation, wall removal and the release are in bond_installation.hpp
 // (build_rock_specimen). Same parameters and seed → bitwise identical packing (the core is
 // deterministic for any thread count, and the random streams are seeded mt19937_64).
@@ -56,24 +55,23 @@ struct GenesisParameters {
   double stiffness_ratio = 2.5;       ///< κ* during packing [-] ([P] Table 2)
   double local_damping = 0.7;         ///< local damping α during packing [-] (spec §1.3)
   double initial_radius_factor = 1.6; ///< m0: particles are placed at R_i/m0 (spec §6.1(3))
-  int n_expansion_stages = 5; ///< sets the free growth rate: R/m0 → R in stages·steps_per_stage
-  int steps_per_stage = 400;  ///< steps (growth from R/m0 to R takes 2400 steps by default)
-  double expansion_ratio_tolerance = 2e-2;   ///< loose unbalanced-force ratio of the servo [-]
-  double equilibrium_ratio_tolerance = 5e-3; ///< ratio before each σ0 measurement [-]
-  double final_ratio_tolerance = 2e-3;       ///< ratio of the final σ0 iterations [-]
-  double final_friction = 0.5; ///< grain friction of the final σ0 iterations [-] ([P] Table 2 μ)
-  int max_relax_steps = 2500;  ///< cap on a relaxation
-  double approach_porosity =
-      0.0;               ///< expansion stops at porosity n_target + this, below jamming [-]
-  int calm_interval = 0; ///< zero all velocities every this many relaxation steps (0: never)
-  double max_growth_step = 1e-2;  ///< largest relative radius change of one σ0 iteration [-]
-  int stress_cycle_steps = 1500;  ///< cap on the cycling before each σ0 measurement
-  int max_stress_iterations = 40; ///< cap on σ0 radius-scaling iterations
-  double floater_fraction = 0.01; ///< target fraction of particles with < 3 contacts [-]
-  int max_floater_iterations = 2; ///< cap on floater growth rounds
-  std::uint64_t seed = 1;         ///< packing seed
-  int n_threads = 1;              ///< OpenMP threads (results do not depend on it)
-  bool verbose = false;           ///< progress lines on stderr
+  int n_expansion_stages = 5; ///< geometric growth stages R/m0 → R (spec §6.1(4): 5–10)
+  int steps_per_stage = 200;  ///< steps over which one stage's growth is spread
+  /// Unbalanced-force ratio each expansion stage relaxes to [-] (spec §6.1(4) asks 1e-4 between
+  /// increments; the last stage is over-compressed and re-equilibrated by the σ0 installation).
+  double expansion_ratio_tolerance = 1e-3;
+  double equilibrium_ratio_tolerance = 1e-3; ///< ratio before each σ0 measurement [-]
+  double final_ratio_tolerance = 1e-3;       ///< ratio of the final σ0 check (spec §6.1(4)) [-]
+  int check_interval = 50;          ///< steps between convergence checks (and timestep updates)
+  int max_relax_steps = 2000;       ///< cap on one relaxation (to one ratio tolerance)
+  double max_growth_step = 1e-2;    ///< largest relative radius change of one σ0 iteration [-]
+  int max_stress_iterations = 40;   ///< cap on σ0 radius-scaling iterations (per installation)
+  double floater_fraction = 0.01;   ///< target fraction of particles with < 3 contacts [-]
+  int max_floater_iterations = 1;   ///< cap on floater growth rounds (spec §6.1(6))
+  double max_floater_growth = 0.05; ///< largest relative radius growth of a floater per round [-]
+  std::uint64_t seed = 1;           ///< packing seed
+  int n_threads = 1;                ///< OpenMP threads (results do not depend on it)
+  bool verbose = false;             ///< progress lines on stderr
 
   /// Throws InvalidParameter naming the field for a bad value (non-positive size, R_max/R_min < 1,
   /// porosity outside (0.0931, 1): below the hexagonal limit no disc packing exists, ...).
@@ -98,6 +96,7 @@ struct GenesisReport {
   std::size_t n_smooth_joints = 0, n_smooth_joints_gapped = 0;
   double mean_stress_after_release = 0.0; ///< σ̄ after wall removal and relaxation [Pa]
   double wall_seconds = 0.0;              ///< wall-clock time of the genesis [s]
+  double cpu_seconds = 0.0;               ///< CPU time of the genesis, all threads [s]
   std::string summary() const;
 };
 
