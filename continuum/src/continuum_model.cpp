@@ -390,8 +390,18 @@ void ContinuumModel::update_timestep() {
         dt = std::min(dt, 2.0 * std::sqrt(mass_[n] / (gain * k_bound_[n])));
     }
     dt_ = safety_ * dt;
+    if (dt_limit_ > 0.0)
+      dt_ = std::min(dt_, dt_limit_); // one global dt with a coupled partner (spec §4.4)
   }
   timestep_dirty_ = false;
+}
+
+void ContinuumModel::set_timestep_limit(double dt_max) {
+  require_non_negative("timestep limit [s]", dt_max);
+  if (dt_max != dt_limit_) {
+    dt_limit_ = dt_max;
+    timestep_dirty_ = true;
+  }
 }
 
 double ContinuumModel::timestep() {

@@ -118,10 +118,10 @@ bool SimulationCore::needs_rebuild_() const {
   for (std::size_t w = 0; w < walls_.size(); ++w) {
     const Wall& wall = walls_[w];
     // Both end points: a segment with end-point velocities also turns and stretches (spec §4.3).
-    const double d = std::max(std::hypot(wall.ax - wall_ref_[5 * w], wall.ay - wall_ref_[5 * w + 1]),
-                              std::hypot(wall.bx - wall_ref_[5 * w + 2],
-                                         wall.by - wall_ref_[5 * w + 3])) +
-                     std::abs(wall.radius - wall_ref_[5 * w + 4]);
+    const double d =
+        std::max(std::hypot(wall.ax - wall_ref_[5 * w], wall.ay - wall_ref_[5 * w + 1]),
+                 std::hypot(wall.bx - wall_ref_[5 * w + 2], wall.by - wall_ref_[5 * w + 3])) +
+        std::abs(wall.radius - wall_ref_[5 * w + 4]);
     wall_move = std::max(wall_move, d);
   }
   // A pair can close by at most 2 x worst (both particles) and a wall contact by worst + wall_move.

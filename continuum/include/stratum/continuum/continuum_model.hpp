@@ -126,6 +126,9 @@ public:
   // --- stepping ------------------------------------------------------------------------------
   /// Recomputes k_n, masses and dt (spec §1.8). Called automatically before a cycle when needed.
   void update_timestep();
+  /// Upper bound on the dynamic-mode timestep [s] (0 = none): a coupled partner's dt, so that both
+  /// run with one global dt = min(dt_DEM, dt_FD) (spec §4.4). Ignored in static_scaled mode.
+  void set_timestep_limit(double dt_max);
   double timestep();
   double nodal_mass(int n);
   void cycle(long n_steps);
@@ -184,6 +187,7 @@ private:
   std::vector<double> added_k_, k_bound_, mass_;
   std::vector<double> f_app_;
   double dt_ = 1.0;
+  double dt_limit_ = 0.0;
 
   // Quiet boundary: per node a 2x2 dashpot matrix (xx, xy, yy) [N s/m/m].
   std::vector<int> quiet_nodes_;

@@ -104,9 +104,9 @@ public:
 
 /// One ball-wall contact as the wall sees it (SimulationCore::wall_contact).
 struct WallContactRecord {
-  std::size_t wall = 0;       ///< wall index
-  std::uint32_t particle = 0; ///< particle stable id
-  double x = 0, y = 0;        ///< wall point touched (closest point of the wall) [m]
+  std::size_t wall = 0;            ///< wall index
+  std::uint32_t particle = 0;      ///< particle stable id
+  double x = 0, y = 0;             ///< wall point touched (closest point of the wall) [m]
   double force_x = 0, force_y = 0; ///< force on the wall [N/m]
   double stiffness = 0;            ///< k_n + k_s [N/m/m]; 0 = not touching
 };
@@ -150,6 +150,9 @@ public:
   std::size_t n_rebuilds() const { return n_rebuilds_; }
   /// Ask for a neighbour rebuild at the next step (e.g. after moving particles by hand).
   void request_rebuild() { force_rebuild_ = true; }
+  /// Recompute the timestep at the next step (e.g. after changing settings().timestep; a coupled
+  /// grid that needs one global dt, spec continuum_coupling.md §4.4).
+  void request_timestep_update() { timestep_due_ = true; }
 
   /// sigma = (1/A) sum F2 (x) (x2 - x1) over ball-ball contacts whose contact point lies in the
   /// region, plus ball-wall contacts with F (on the ball) (x) (x_ball - x_c); last step's forces.
@@ -173,7 +176,7 @@ public:
   /// the contact does not touch.
   WallContactRecord wall_contact(std::size_t k) const {
     const double* f = cf_.data() + 4 * (n_pair_contacts_ + k);
-    return WallContactRecord{wall_.wall[k], wall_.id[k], wall_.px[k], wall_.py[k],
+    return WallContactRecord{wall_.wall[k], wall_.id[k], wall_.px[k],       wall_.py[k],
                              -f[0],         -f[1],       wall_.stiffness[k]};
   }
   /// Wall index and particle stable id of wall contact k.

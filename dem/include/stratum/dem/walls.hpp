@@ -3,10 +3,11 @@
 //  - segment walls (the Brazilian platens, later the coupling segments): a line segment A-B moving
 //    with a prescribed velocity; a disk touches the closest point of the segment, so the end points
 //    act as point contacts (issue 2 "including segment end points");
-//  - segment walls with linearly varying velocity (the coupling segments, spec continuum_coupling.md
-//    §4.3): the end points A and B move with their own velocities v_a, v_b (set_segment_motion), so
-//    the wall velocity at the point of parameter xi is (1 - xi) v_a + xi v_b and the segment spins
-//    at omega = ((B - A) x (v_b - v_a)) / L^2, which the contact uses to rotate its shear force;
+//  - segment walls with linearly varying velocity (the coupling segments, spec
+//    continuum_coupling.md §4.3): the end points A and B move with their own velocities v_a, v_b
+//    (set_segment_motion), so the wall velocity at the point of parameter xi is (1 - xi) v_a + xi
+//    v_b and the segment spins at omega = ((B - A) x (v_b - v_a)) / L^2, which the contact uses to
+//    rotate its shear force;
 //  - vessel walls: a circle that keeps particles inside it, with a prescribed radial velocity
 //    (specimen genesis in a circular vessel).
 // Particle-wall contacts use the linear model (models/linear.hpp) with k_n = 2 E* (L = R_ball,

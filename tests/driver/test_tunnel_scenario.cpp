@@ -1,0 +1,62 @@
+// ctest-labels: integration
+// kind = "tunnel" on a small scene (issue 6): the whole pipeline genesis -> servo in-situ stress ->
+// coupled grid -> excavation -> final equilibrium runs and writes the summary fields of the issue,
+// the polar histogram and the VTK files; bad input gives clear errors.
+#include "scenario_test_util.hpp"
+
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <string>
+
+using namespace scenario_test;
+
+namespace {
+// A 4 m DEM region of 20-33 cm disks (~250 particles) in a 16 m grid, a 1.2 m tunnel: seconds.
+std::string small_tunnel_case(const std::string& extra) {
+  return "kind = \"tunnel\"\n[rock]\nname = \"phyllite\"\n"
+         "[dem]\nregion_size = \"4 m\"\nmin_radius = \"0.1 m\"\nporosity_tolerance = 0.03\n"
+         "[grid]\nsize = \"16 m\"\nradial_zones = 8\ngrading = 4\n"
+         "[tunnel]\ndiameter = \"1.2 m\"\nrelaxation_steps = 2000\n"
+         "[solve]\ncrack_window = 2000\nequilibrium_max_steps = 20000\nfinal_max_steps = 30000\n" +
+         extra;
+}
+} // namespace
+
+TEST_CASE("tunnel: a small layered scene runs from genesis to final equilibrium") {
+  const auto dir = scratch_dir("tunnel_small");
+  write_text(dir / "case.toml", small_tunnel_case("[layers]\nangle = \"45 deg\"\n"));
+  const RunResult r =
+      run_stratum("run " + (dir / "case.toml").string() + " --out " + (dir / "out").string());
+  INFO(r.output);
+  // 0 = converged; 3 = ran to the step cap without meeting the equilibrium criterion. Both write
+  // the summary; the small scene must converge.
+  CHECK(r.exit_code == 0);
+  const std::string s = read_text(dir / "out" / "summary.json");
+  for (const char* key :
+       {"\"damage_orientation_deg\"", "\"damage_depth_m_by_sector\"", "\"n_cracks_by_type\"",
+        "\"wall_displacement_m\"", "\"steps\"", "\"wall_s\"", "\"cost_s\"", "\"install_cracks\"",
+        "\"dem\"", "\"grid\"", "\"coupling\""})
+    CHECK_MESSAGE(s.find(key) != std::string::npos, key);
+  for (const char* f : {"damage_by_sector.csv", "particles.vtp", "contacts.vtp", "cracks.vtp",
+                        "interface.vtp", "grid.vtu"})
+    CHECK_MESSAGE(std::filesystem::exists(dir / "out" / f), f);
+  // 36 sectors of 10 deg plus the header lines.
+  const std::string csv = read_text(dir / "out" / "damage_by_sector.csv");
+  CHECK(std::count(csv.begin(), csv.end(), '\n') == 38);
+}
+
+TEST_CASE("tunnel: bad input names the key") {
+  const auto dir = scratch_dir("tunnel_bad");
+  write_text(dir / "big.toml", small_tunnel_case("").replace(
+                                   small_tunnel_case("").find("\"1.2 m\""), 7, "\"3.5 m\""));
+  RunResult r = run_stratum("check " + (dir / "big.toml").string());
+  CHECK(r.exit_code != 0);
+  CHECK(r.output.find("tunnel.diameter") != std::string::npos);
+  write_text(dir / "grid.toml",
+             small_tunnel_case("").replace(small_tunnel_case("").find("\"16 m\""), 6, "\"4 m\""));
+  r = run_stratum("check " + (dir / "grid.toml").string());
+  CHECK(r.exit_code != 0);
+  CHECK(r.output.find("grid.size") != std::string::npos);
+}

@@ -1,0 +1,613 @@
+// kind = "tunnel" (issue 6; spec continuum_coupling.md §4, §5; paper [P] §6).
+//
+//   stratum run cases/tunnel/theta45_lambda1.toml --out out/tunnel_theta45_lambda1
+//
+// Bonded particles (flat-joint matrix, smooth-joint layers at spacing L and angle θ from
+// horizontal, or homogeneous) in a square DEM region at the centre of a TI elastic grid (Table 6,
+// layers at the same θ), coupled through wall segments on the grid's inner boundary
+// (coupling/coupled_system.hpp). Stages (spec §5.1):
+//  1. genesis of the DEM region in a rectangular vessel, bond installation (build_rock_specimen);
+//  2. in-situ stress by the interface segments acting as a servo-controlled box (BoxServo, targets
+//     ramped together, spec §5.2); cracks of this stage are counted (must be ~0);
+//  3. the grid built on the post-installation box (spec §5.3, §4.5 item 5), initialised with the
+//     in-situ stress, outer boundary fixed; particles calmed once; coupled equilibrium;
+//  4. excavation of a circular tunnel: the core particles' contacts are removed and the core
+//     particles become inert (radius 1 um, velocity held at zero: the DEM store has no deletion);
+//     by default the forces the core exerted on the remaining particles are applied to them and
+//     reduced linearly to zero (gradual relaxation, spec §5.4), or removed at once (deletion);
+//  5. cycling to the final equilibrium: combined ratio < target and no new crack over a window.
+// Outputs: summary.json, damage_by_sector.csv (polar histogram), particles/contacts/cracks .vtp,
+// grid .vtu.
+//
+// Resolution (spec §5.7): the paper has 60,285 particles in a 40 m x 40 m region with a minimum
+// diameter of 5.8 cm. The default here is COARSE so that genesis → final equilibrium fits the
+// issue's 10 min on 2 cores: a 10 m x 10 m region, minimum diameter 16 cm (R_max/R_min 1.66, mean
+// diameter ≈ 21 cm, ≈ 2,400 particles, ≈ 3 particles per 0.6 m layer), a 3 m tunnel. Set
+// dem.region_size = "40 m" and dem.min_radius = "2.9 cm" for the paper's region and minimum size
+// (≈ 3.5e5 particles at this uniform grading, see spec §5.7).
+#include "dem_vtk.hpp"
+#include "json_writer.hpp"
+#include "rock_library.hpp"
+#include "scenario.hpp"
+#include "vtk_output.hpp"
+
+#include "stratum/continuum/continuum_model.hpp"
+#include "stratum/continuum/grid.hpp"
+#include "stratum/coupling/box_servo.hpp"
+#include "stratum/coupling/coupled_system.hpp"
+#include "stratum/coupling/dem_wall_view.hpp"
+#include "stratum/dem/bond_installation.hpp"
+#include "stratum/dem/box_packing.hpp"
+#include "stratum/dem/crack_log.hpp"
+#include "stratum/dem/genesis.hpp"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <numbers>
+
+namespace stratum::driver {
+
+namespace {
+
+constexpr double kDeg = 180.0 / std::numbers::pi;
+
+struct TunnelInputs {
+  RockDefinition rock;
+  dem::GenesisParameters genesis;
+  std::string packing = "box"; ///< "box" (make_box_packing) or "genesis" (pack_specimen)
+  bool layered = true;
+  bool scale_joint_stiffness = true;
+  double layer_angle = 45.0 / kDeg; ///< θ from horizontal [rad]
+  double layer_spacing = 0.6;       ///< L [m]
+  double sigma_x = 20e6, sigma_y = 20e6;
+  std::int64_t install_ramp_steps = 4000, install_max_steps = 40000;
+  double install_tolerance = 0.01;
+  double max_wall_velocity = 0.2;
+  double grid_size = 80.0;
+  double segment_length = 0.0; ///< interface segment length [m] (≈ 3.5 mean diameters)
+  std::int64_t grid_radial_zones = 16;
+  double grid_grading = 8.0;
+  double tunnel_diameter = 3.0;
+  std::string excavation = "relaxation";
+  std::int64_t relaxation_steps = 5000;
+  double target_ratio = 1e-5;
+  double stationary_ratio_cap = 1e-3;
+  std::int64_t crack_window = 5000, equilibrium_max_steps = 60000, final_max_steps = 120000;
+  bool vtk = true;
+  int dem_threads = 1;
+};
+
+TunnelInputs read_inputs(Case& c) {
+  TunnelInputs in;
+  in.rock = read_rock(c);
+  auto& g = in.genesis;
+  g.shape = dem::VesselShape::rectangle;
+  const double region = c.quantity("dem.region_size", Dim::length, 10.0, Range::positive());
+  g.width = g.height = region;
+  g.center_x = g.center_y = 0.0;
+  g.min_radius = c.quantity("dem.min_radius", Dim::length, 0.08, Range::positive());
+  g.radius_ratio =
+      c.quantity("dem.radius_ratio", Dim::dimensionless, 1.66, Range::closed(1.0, 10.0));
+  g.porosity = c.quantity("dem.porosity", Dim::dimensionless, 0.16, Range::closed(0.1, 0.5));
+  g.porosity_tolerance =
+      c.quantity("dem.porosity_tolerance", Dim::dimensionless, 0.02, Range::positive());
+  g.locked_in_stress = c.quantity("dem.locked_in_stress", Dim::stress, 0.1e6, Range::positive());
+  g.seed = static_cast<std::uint64_t>(c.integer("dem.seed", 1, 1, 1'000'000'000));
+  g.density = in.rock.density;
+  in.packing = c.string("dem.packing", "box", {"box", "genesis"});
+  g.effective_modulus = in.rock.particle_contact.effective_modulus;
+  in.layered = c.boolean("layers.enabled", true);
+  in.layer_angle = c.quantity("layers.angle", Dim::angle, 45.0 / kDeg,
+                              Range::closed(-90.0 / kDeg, 180.0 / kDeg));
+  in.layer_spacing = c.quantity("layers.spacing", Dim::length, 0.6, Range::positive());
+  in.scale_joint_stiffness = c.boolean("layers.scale_joint_stiffness", true);
+  in.sigma_x = c.quantity("stress.sigma_x", Dim::stress, 20e6, Range::positive());
+  in.sigma_y = c.quantity("stress.sigma_y", Dim::stress, 20e6, Range::positive());
+  in.install_ramp_steps = c.integer("stress.ramp_steps", 4000, 1, 100'000'000);
+  in.install_max_steps = c.integer("stress.max_steps", 40000, 1, 100'000'000);
+  // Cap of the servo wall speed: a wall hitting the rock at u loads it dynamically by ~rho c u
+  // (0.2 m/s: ~2 MPa, a tenth of the in-situ stress).
+  in.max_wall_velocity =
+      c.quantity("stress.max_wall_velocity", Dim::velocity, 0.2, Range::positive());
+  in.install_tolerance =
+      c.quantity("stress.tolerance", Dim::dimensionless, 0.01, Range::positive());
+  in.grid_size = c.quantity("grid.size", Dim::length, 80.0, Range::positive());
+  const double mean_d = g.min_radius * (1.0 + g.radius_ratio);
+  in.segment_length =
+      c.quantity("grid.segment_length", Dim::length, 3.5 * mean_d, Range::positive());
+  in.grid_radial_zones = c.integer("grid.radial_zones", 16, 2, 10000);
+  in.grid_grading = c.quantity("grid.grading", Dim::dimensionless, 8.0, Range::closed(1.0, 1e3));
+  in.tunnel_diameter = c.quantity("tunnel.diameter", Dim::length, 3.0, Range::positive());
+  in.excavation = c.string("tunnel.excavation", "relaxation", {"relaxation", "deletion"});
+  in.relaxation_steps = c.integer("tunnel.relaxation_steps", 5000, 1, 100'000'000);
+  in.target_ratio = c.quantity("solve.target_ratio", Dim::dimensionless, 1e-5, Range::positive());
+  in.stationary_ratio_cap =
+      c.quantity("solve.stationary_ratio_cap", Dim::dimensionless, 1e-3, Range::positive());
+  in.crack_window = c.integer("solve.crack_window", 5000, 1, 100'000'000);
+  in.equilibrium_max_steps = c.integer("solve.equilibrium_max_steps", 60000, 1, 1'000'000'000);
+  in.final_max_steps = c.integer("solve.final_max_steps", 120000, 1, 1'000'000'000);
+  in.vtk = c.boolean("output.vtk", true);
+  in.dem_threads = static_cast<int>(c.integer("run.dem_threads", 1, 1, 256));
+  g.n_threads = in.dem_threads;
+  g.validate();
+  // Bad input of issue 6: a tunnel larger than the DEM region, a DEM region outside the grid.
+  if (!(in.tunnel_diameter < 0.8 * region))
+    c.fail("tunnel.diameter", "the tunnel must fit in the DEM region with room for the damaged "
+                              "zone (diameter < 0.8 x dem.region_size = " +
+                                  std::to_string(0.8 * region) + " m)");
+  if (!(in.grid_size > 1.2 * region))
+    c.fail("grid.size", "the grid must surround the DEM region (grid.size > 1.2 x "
+                        "dem.region_size = " +
+                            std::to_string(1.2 * region) + " m)");
+  if (!(in.segment_length <= 0.25 * region))
+    c.fail("grid.segment_length", "at least 4 interface segments per side are needed");
+  // Inadmissible elastic constants are rejected by check_admissible when the grid is built; do it
+  // here so `stratum check` reports them.
+  continuum::check_admissible(continuum::TransverselyIsotropicConstants::table6(in.layer_angle),
+                              "grid.material.");
+  return in;
+}
+
+// Storage indices of the particles in each batch's contacts whose force acts on the particle.
+template <class Sim, class F> void for_each_contact(const Sim& sim, F&& f) {
+  std::size_t b = 0;
+  auto visit = [&](const auto& batch) {
+    for (std::size_t c = 0; c < batch.pairs.size(); ++c)
+      f(b, c, batch.pairs.i1[c], batch.pairs.i2[c]);
+    ++b;
+  };
+  visit(sim.linear());
+  visit(sim.template batch<dem::FlatJointBatch>());
+  visit(sim.template batch<dem::SmoothJointBatch>());
+}
+
+int run(Case& c, const RunOptions& options) {
+  const TunnelInputs in = read_inputs(c);
+  c.finish();
+  prepare_output_dir(c, options);
+  const auto t_start = std::chrono::steady_clock::now();
+  auto since = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  };
+  auto say = [&](const std::string& s) {
+    if (!options.quiet)
+      std::fprintf(stderr, "[%7.1f s] %s\n", since(), s.c_str());
+  };
+  const double mean_d = in.genesis.min_radius * (1.0 + in.genesis.radius_ratio);
+  const double a = 0.5 * in.tunnel_diameter;
+
+  // 1. Genesis and bonds.
+  say("genesis of the DEM region (" + in.packing + ")");
+  dem::Packing pk;
+  if (in.packing == "genesis") {
+    pk = dem::pack_specimen(in.genesis);
+  } else {
+    // Box packing of the DEM core (box_packing.hpp): radius expansion in a square box of
+    // frictionless walls, the locked-in stress installed by radius scaling. The count gives the
+    // target porosity in a box of the requested size.
+    const auto& g = in.genesis;
+    const double r0 = g.min_radius, r1 = g.max_radius();
+    const double mean_r2 = (r0 * r0 + r0 * r1 + r1 * r1) / 3.0;
+    dem::BoxPackingOptions o;
+    // A perfect square: box packing starts from a ceil(sqrt(N))^2 grid, and a partly filled top
+    // row leaves a loose strip along one side that the servo walls cannot close.
+    const double n_target = (1.0 - g.porosity) * g.width * g.height / (std::numbers::pi * mean_r2);
+    const auto n_row = static_cast<std::size_t>(std::max(2.0, std::round(std::sqrt(n_target))));
+    o.n_particles = n_row * n_row;
+    o.radius_min = r0, o.radius_max = r1, o.density = g.density;
+    o.pressure = g.locked_in_stress, o.seed = g.seed, o.wall_modulus = g.effective_modulus;
+    dem::LinearSimulation ps;
+    ps.linear_model().effective_modulus = g.effective_modulus;
+    ps.linear_model().stiffness_ratio = in.rock.particle_contact.stiffness_ratio;
+    ps.linear_model().friction = in.rock.particle_contact.friction;
+    const auto t0 = std::chrono::steady_clock::now();
+    const dem::BoxPacking bp = dem::make_box_packing(ps, o);
+    pk.parameters = g;
+    pk.parameters.width = pk.parameters.height = bp.side;
+    const auto& q = ps.particles();
+    for (std::uint32_t id = 0; id < q.size(); ++id) {
+      const std::uint32_t i = q.index_of(id);
+      pk.x.push_back(q.x[i] - 0.5 * bp.side);
+      pk.y.push_back(q.y[i] - 0.5 * bp.side);
+      pk.radius.push_back(q.radius[i]);
+    }
+    pk.report.n_particles = q.size();
+    pk.report.porosity = 1.0 - bp.area_fraction;
+    pk.report.mean_stress = bp.mean_pressure;
+    pk.report.n_steps = ps.step_count();
+    pk.report.wall_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+  const double region = pk.parameters.width;
+  dem::RockSpecimenParameters rp;
+  rp.particle_contact = in.rock.particle_contact;
+  rp.flat_joint = in.rock.flat_joint;
+  rp.installation = in.rock.installation;
+  rp.smooth_joint = in.rock.smooth_joint;
+  // The rock's SJ stiffness per unit area was calibrated with joints every s = rock spacing (5 mm,
+  // [P] Table 2); the compliance the joints add to the rock mass is 1/(k_n s). Layers every L keep
+  // that rock-mass compliance with k_n s / L (default on). Without it the 0.6 m layers are ~120x
+  // stiffer relative to the matrix, each SJ contact of a 20 cm disk is ~25x a flat joint, the SJs
+  // set the timestep and break in hundreds under isotropic in-situ stress (measured, issue 6).
+  double joint_stiffness_factor = 1.0;
+  if (in.layered && in.scale_joint_stiffness) {
+    joint_stiffness_factor = in.rock.joint_spacing / in.layer_spacing;
+    rp.smooth_joint.normal_stiffness *= joint_stiffness_factor;
+    rp.smooth_joint.shear_stiffness *= joint_stiffness_factor;
+  }
+  if (in.layered) {
+    dem::JointSet js;
+    js.angle = 0.5 * std::numbers::pi - in.layer_angle; // β from the y axis (joint_set.hpp)
+    js.spacing = in.layer_spacing;
+    rp.joint_sets.push_back(js);
+  }
+  rp.n_threads = in.dem_threads;
+  dem::GenesisReport rep = pk.report;
+  auto sim_ptr = dem::build_rock_specimen(pk, rp, rep);
+  dem::RockSimulation& sim = *sim_ptr;
+  const std::uint64_t genesis_steps = rep.n_steps;
+  say("genesis done: " + std::to_string(sim.particles().size()) + " particles, " +
+      std::to_string(rep.n_flat_joints) + " FJ, " + std::to_string(rep.n_smooth_joints) + " SJ");
+  dem::CrackLog log;
+  sim.batch<dem::FlatJointBatch>().crack_log = &log;
+  sim.batch<dem::SmoothJointBatch>().crack_log = &log;
+
+  // 2. Interface segments as a servo box; in-situ stress.
+  const int n_side = std::max(4, static_cast<int>(std::lround(region / in.segment_length)));
+  continuum::RingGridSpec rs;
+  rs.hole_shape = continuum::HoleShape::rectangle;
+  // The box starts at the envelope of the particles (the packing does not fill its vessel to the
+  // last radius; walls that must travel to the rock would hit it dynamically).
+  double ex0 = 1e300, ex1 = -1e300, ey0 = 1e300, ey1 = -1e300;
+  {
+    const auto& q = sim.particles();
+    for (std::size_t i = 0; i < q.size(); ++i) {
+      ex0 = std::min(ex0, q.x[i] - q.radius[i]), ex1 = std::max(ex1, q.x[i] + q.radius[i]);
+      ey0 = std::min(ey0, q.y[i] - q.radius[i]), ey1 = std::max(ey1, q.y[i] + q.radius[i]);
+    }
+  }
+  rs.center_x = 0.5 * (ex0 + ex1), rs.center_y = 0.5 * (ey0 + ey1);
+  rs.hole_half_width = 0.5 * (ex1 - ex0), rs.hole_half_height = 0.5 * (ey1 - ey0);
+  rs.x_min = rs.y_min = -0.5 * in.grid_size;
+  rs.x_max = rs.y_max = 0.5 * in.grid_size;
+  rs.n_around = 4 * n_side;
+  rs.n_radial = static_cast<int>(in.grid_radial_zones);
+  rs.grading = in.grid_grading;
+  std::vector<coupling::Vec2> nodes;
+  {
+    const continuum::Grid g0 = continuum::make_ring_grid(rs);
+    for (int n : g0.inner_nodes)
+      nodes.push_back({g0.x[n], g0.y[n]});
+  }
+  // Frictionless during the stress installation (servo walls, like the platens of spec dem.md
+  // §2.3: friction would lock a shear imbalance into the box); the rock's friction from the switch
+  // on, so the interface transfers shear (spec §4.3: the ball-ball contact model for ball-wall).
+  dem::LinearModel servo_contact = in.rock.particle_contact;
+  servo_contact.friction = 0.0;
+  const std::vector<std::size_t> walls =
+      coupling::DemWallView::add_interface_walls(sim, nodes, servo_contact);
+  coupling::BoxServoSettings ss;
+  ss.max_velocity = in.max_wall_velocity;
+  coupling::BoxServo servo(sim, walls, nodes, ex0, ey0, ex1, ey1, ss);
+  std::uint64_t install_steps = 0;
+  for (; install_steps < static_cast<std::uint64_t>(in.install_max_steps); ++install_steps) {
+    const double f = std::min(1.0, static_cast<double>(install_steps + 1) /
+                                       static_cast<double>(in.install_ramp_steps));
+    servo.settings().sigma_x = f * in.sigma_x;
+    servo.settings().sigma_y = f * in.sigma_y;
+    servo.update();
+    sim.step();
+    if (!options.quiet && install_steps % 5000 == 0) {
+      char buf[200];
+      std::snprintf(buf, sizeof buf,
+                    "stress installation: step %llu, side stresses %.3g %.3g %.3g %.3g MPa, "
+                    "ratio %.2e, cracks %zu",
+                    static_cast<unsigned long long>(install_steps), servo.side_stress(0) * 1e-6,
+                    servo.side_stress(1) * 1e-6, servo.side_stress(2) * 1e-6,
+                    servo.side_stress(3) * 1e-6, sim.unbalanced_force_ratio(), log.n_events());
+      say(buf);
+    }
+    if (f == 1.0 && install_steps % 100 == 0 && servo.max_stress_error() < in.install_tolerance &&
+        sim.unbalanced_force_ratio() < 1e-3)
+      break;
+  }
+  const std::size_t install_cracks = log.n_events();
+  const double install_error = servo.max_stress_error();
+  say("in-situ stress installed: " + std::to_string(install_steps) + " steps, stress error " +
+      std::to_string(install_error) + ", cracks " + std::to_string(install_cracks));
+
+  // 3. The grid on the post-installation box.
+  const auto box = servo.box();
+  rs.center_x = 0.5 * (box[0] + box[1]), rs.center_y = 0.5 * (box[2] + box[3]);
+  rs.hole_half_width = 0.5 * (box[1] - box[0]), rs.hole_half_height = 0.5 * (box[3] - box[2]);
+  continuum::TransverselyIsotropicConstants mat =
+      in.layered ? continuum::TransverselyIsotropicConstants::table6(in.layer_angle)
+                 : continuum::TransverselyIsotropicConstants::isotropic(28.6e9, 0.31, 2600.0);
+  continuum::ContinuumModel grid(continuum::make_ring_grid(rs), {mat});
+  grid.set_mass_mode(continuum::MassMode::dynamic);
+  // Tension positive in the grid; s_zz of plane strain from the isotropic estimate nu (sx + sy).
+  grid.set_in_situ_stress(-in.sigma_x, -in.sigma_y,
+                          -mat.poisson_in_plane * (in.sigma_x + in.sigma_y));
+  for (int n : grid.grid().outer_nodes)
+    grid.fix(n, true, true);
+  for (std::size_t w : walls)
+    sim.walls()[w].contact.friction = in.rock.particle_contact.friction;
+  auto& p = sim.particles();
+  for (std::size_t i = 0; i < p.size(); ++i)
+    p.vx[i] = p.vy[i] = p.omega[i] = 0.0; // calm once (spec §5.3)
+  coupling::CoupledSystem system(sim, grid, walls);
+  const std::uint64_t coupled_start = system.n_cycles();
+  const auto eq =
+      system.solve(in.target_ratio, static_cast<std::uint64_t>(in.equilibrium_max_steps), 500);
+  const std::size_t pre_cracks = log.n_events();
+  {
+    char buf[200];
+    std::snprintf(buf, sizeof buf,
+                  "coupled equilibrium: %llu cycles, ratio %.2e (DEM %.2e, grid %.2e), dt %.3g s, "
+                  "cracks so far %zu",
+                  static_cast<unsigned long long>(eq.steps), eq.ratio, system.dem_ratio(),
+                  system.grid_ratio(), system.timestep(), pre_cracks);
+    say(buf);
+  }
+
+  // 4. Excavation.
+  const ReferencePositions ref = ReferencePositions::capture(p);
+  std::vector<char> core(p.size(), 0);
+  for (std::size_t i = 0; i < p.size(); ++i)
+    core[i] = std::hypot(p.x[i], p.y[i]) < a ? 1 : 0;
+  std::vector<double> f0x(p.size(), 0.0), f0y(p.size(), 0.0), m0(p.size(), 0.0);
+  std::size_t n_core = 0;
+  for (char k : core)
+    n_core += static_cast<std::size_t>(k);
+  for_each_contact(sim, [&](std::size_t b, std::size_t slot, std::uint32_t i1, std::uint32_t i2) {
+    if (core[i1] == core[i2])
+      return;
+    const dem::ContactForce f = sim.contact_force(b, slot);
+    if (core[i1]) { // piece 2 remains: force on piece 2
+      f0x[i2] += f.fx, f0y[i2] += f.fy, m0[i2] += f.m2;
+    } else {
+      f0x[i1] -= f.fx, f0y[i1] -= f.fy, m0[i1] += f.m1;
+    }
+  });
+  auto erase_core = [&](auto& batch) {
+    for (std::size_t k = 0; k < batch.pairs.size(); ++k)
+      if (core[batch.pairs.i1[k]] || core[batch.pairs.i2[k]]) {
+        batch.pairs.erase_flag[k] = 1;
+        batch.pairs.any_erase = true;
+      }
+  };
+  erase_core(sim.linear());
+  erase_core(sim.batch<dem::FlatJointBatch>());
+  erase_core(sim.batch<dem::SmoothJointBatch>());
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (core[i]) {
+      p.set_radius(i, 1e-6); // inert: touches nothing, held at rest
+      p.fixed[i] = 1;
+      p.vx[i] = p.vy[i] = p.omega[i] = 0.0;
+    }
+  sim.request_rebuild();
+  const bool relax = in.excavation == "relaxation";
+  const std::uint64_t exc_step = sim.step_count();
+  std::uint64_t final_cycles = 0;
+  std::size_t cracks_at_window = log.n_events();
+  std::uint64_t window_start = 0;
+  bool converged = false;
+  std::string criterion = "none";
+  double ratio = 0.0, ratio_at_window = 0.0;
+  while (final_cycles < static_cast<std::uint64_t>(in.final_max_steps)) {
+    if (relax && final_cycles <= static_cast<std::uint64_t>(in.relaxation_steps)) {
+      const double f =
+          1.0 - static_cast<double>(final_cycles) / static_cast<double>(in.relaxation_steps);
+      for (std::size_t i = 0; i < p.size(); ++i)
+        if (f0x[i] != 0.0 || f0y[i] != 0.0 || m0[i] != 0.0) {
+          p.fx_applied[i] = f * f0x[i], p.fy_applied[i] = f * f0y[i];
+          p.moment_applied[i] = f * m0[i];
+        }
+    }
+    system.cycle(1);
+    ++final_cycles;
+    if (final_cycles % 500 != 0)
+      continue;
+    ratio = system.combined_ratio();
+    const bool relaxing = relax && final_cycles <= static_cast<std::uint64_t>(in.relaxation_steps);
+    if (log.n_events() != cracks_at_window || relaxing) {
+      cracks_at_window = log.n_events();
+      window_start = final_cycles;
+      ratio_at_window = ratio;
+    }
+    if (!options.quiet && final_cycles % 5000 == 0) {
+      char buf[200];
+      std::snprintf(buf, sizeof buf,
+                    "excavation: %llu cycles, ratio %.2e (DEM %.2e, grid %.2e), "
+                    "cracks %zu",
+                    static_cast<unsigned long long>(final_cycles), ratio, system.dem_ratio(),
+                    system.grid_ratio(), log.n_events());
+      say(buf);
+    }
+    // Spec §5.5: ratio below target and no new crack over the window; a bonded assembly's ratio
+    // has a noise floor (1e-5 - 1e-4), so a ratio that stopped falling (by less than 20 % over
+    // a crack-free window) with zero new cracks is accepted too, and reported as such.
+    if (!relaxing && final_cycles - window_start >= static_cast<std::uint64_t>(in.crack_window)) {
+      if (ratio <= in.target_ratio) {
+        converged = true, criterion = "ratio";
+        break;
+      }
+      if (ratio > 0.8 * ratio_at_window && ratio < in.stationary_ratio_cap) {
+        converged = true, criterion = "stationary_ratio_no_new_cracks";
+        break;
+      }
+      window_start = final_cycles, ratio_at_window = ratio;
+    }
+  }
+  say("final equilibrium " + std::string(converged ? "reached" : "NOT reached") + ": " +
+      std::to_string(final_cycles) + " cycles, ratio " + std::to_string(ratio));
+
+  // 5. Damage metrics (cracks after the excavation started).
+  const int n_sectors = 36;
+  std::vector<double> depth(n_sectors, 0.0);
+  std::array<std::int64_t, dem::n_crack_modes> n_by_type{};
+  double mxx = 0, myy = 0, mxy = 0;
+  std::size_t n_exc = 0, n_near_interface = 0;
+  const double margin = 3.0 * mean_d;
+  for (const auto& e : log.events()) {
+    ++n_by_type[static_cast<std::size_t>(e.mode)];
+    if (e.step < static_cast<std::int64_t>(exc_step))
+      continue;
+    ++n_exc;
+    const double dx = e.x, dy = e.y; // tunnel centre at the origin
+    mxx += dx * dx, myy += dy * dy, mxy += dx * dy;
+    double ang = std::atan2(dy, dx) * kDeg;
+    if (ang < 0)
+      ang += 360.0;
+    const int s = std::min(n_sectors - 1, static_cast<int>(ang / 10.0));
+    depth[static_cast<std::size_t>(s)] =
+        std::max(depth[static_cast<std::size_t>(s)], std::hypot(dx, dy) - a);
+    const double dist_edge = std::min({e.x - box[0], box[1] - e.x, e.y - box[2], box[3] - e.y});
+    if (dist_edge < margin)
+      ++n_near_interface;
+  }
+  // Principal (major) axis of the second moment of the crack positions about the tunnel centre.
+  double orientation = std::numeric_limits<double>::quiet_NaN();
+  if (n_exc >= 3) {
+    orientation = 0.5 * std::atan2(2.0 * mxy, mxx - myy) * kDeg;
+    if (orientation < 0)
+      orientation += 180.0;
+  }
+  // Tunnel-wall displacement: mean inward radial displacement of the particles within one mean
+  // diameter of the wall.
+  double ur_sum = 0.0, ur_max = 0.0;
+  std::size_t n_wall = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (core[i])
+      continue;
+    const std::size_t k = p.id[i];
+    const double r0 = std::hypot(ref.x[k], ref.y[k]);
+    if (r0 > a + mean_d)
+      continue;
+    const double ur = -((p.x[i] - ref.x[k]) * ref.x[k] + (p.y[i] - ref.y[k]) * ref.y[k]) / r0;
+    ur_sum += ur, ur_max = std::max(ur_max, ur);
+    ++n_wall;
+  }
+  const double wall_disp = n_wall > 0 ? ur_sum / static_cast<double>(n_wall) : 0.0;
+  const bool interface_warning = n_near_interface > 0;
+  if (interface_warning && !options.quiet)
+    std::fprintf(stderr,
+                 "warning: %zu cracks within 3 particle diameters (%.3f m) of the coupling "
+                 "interface: the DEM region is too small for this scene\n",
+                 n_near_interface, margin);
+
+  // Outputs.
+  const auto& out = options.out_dir;
+  {
+    std::ofstream f(out / "damage_by_sector.csv");
+    f << "# damaged-zone depth per 10 deg sector (crack radius - tunnel radius), from +x CCW\n"
+         "sector_start_deg,depth_m\n";
+    for (int s = 0; s < n_sectors; ++s)
+      f << 10 * s << "," << depth[static_cast<std::size_t>(s)] << "\n";
+  }
+  if (in.vtk) {
+    const auto snap = snapshot_contacts(sim);
+    write_particles_vtp(out / "particles.vtp", p, sim.time(), &snap, &ref);
+    write_contacts_vtp(out / "contacts.vtp", p, snap, sim.time());
+    write_cracks_vtp(out / "cracks.vtp", log, mean_d, sim.time());
+    write_walls_vtp(out / "interface.vtp", sim.walls(), sim.time());
+    std::vector<double> gx, gy, ux, uy, sxx, syy, sxy;
+    for (int n = 0; n < grid.n_nodes(); ++n) {
+      gx.push_back(grid.node_x(n));
+      gy.push_back(grid.node_y(n));
+      ux.push_back(grid.displacement_x(n));
+      uy.push_back(grid.displacement_y(n));
+    }
+    std::vector<std::int64_t> quads;
+    for (int z = 0; z < grid.n_zones(); ++z) {
+      for (int q : grid.grid().zones[static_cast<std::size_t>(z)])
+        quads.push_back(q);
+      const auto st = grid.zone_stress(z);
+      sxx.push_back(st.xx), syy.push_back(st.yy), sxy.push_back(st.xy);
+    }
+    VtkArrays pd, cd;
+    pd.add_vectors("displacement", ux, uy);
+    cd.add_symmetric_tensors_2d("stress", sxx, syy, sxy);
+    write_quad_grid_vtu(out / "grid.vtu", gx, gy, quads, pd, cd, sim.time());
+  }
+  const auto& cost = system.cost();
+  JsonWriter j;
+  j.begin_object()
+      .field("kind", "tunnel")
+      .field("rock", in.rock.name)
+      .field("layered", in.layered)
+      .field("layer_angle_deg", in.layer_angle * kDeg)
+      .field("joint_stiffness_factor", joint_stiffness_factor)
+      .field("sigma_x_Pa", in.sigma_x)
+      .field("sigma_y_Pa", in.sigma_y)
+      .field("lambda", in.sigma_x / in.sigma_y)
+      .field("tunnel_diameter_m", in.tunnel_diameter)
+      .field("excavation", in.excavation)
+      .field("n_particles", p.size())
+      .field("n_core_particles", n_core)
+      .field("mean_diameter_m", mean_d)
+      .field("dem_region_m", region)
+      .field("grid_zones", grid.n_zones())
+      .field("interface_segments", walls.size())
+      .field("install_steps", install_steps)
+      .field("install_stress_error", install_error)
+      .field("install_cracks", install_cracks)
+      .field("coupled_equilibrium_cycles", eq.steps)
+      .field("coupled_equilibrium_ratio", eq.ratio)
+      .field("cracks_before_excavation", pre_cracks)
+      .field("excavation_cycles", final_cycles)
+      .field("converged", converged)
+      .field("equilibrium_criterion", criterion)
+      .field("final_ratio", ratio)
+      .field("final_dem_ratio", system.dem_ratio())
+      .field("final_grid_ratio", system.grid_ratio());
+  if (std::isfinite(orientation))
+    j.field("damage_orientation_deg", orientation);
+  else
+    j.key("damage_orientation_deg").null(); // fewer than 3 cracks: no principal axis
+  j.field("damage_depth_m_by_sector", depth);
+  j.key("n_cracks_by_type").begin_object();
+  for (std::size_t m = 0; m < dem::n_crack_modes; ++m)
+    j.field(std::string(dem::crack_mode_name(static_cast<dem::CrackMode>(m))), n_by_type[m]);
+  j.end_object();
+  j.field("n_cracks_after_excavation", n_exc)
+      .field("wall_displacement_m", wall_disp)
+      .field("wall_displacement_max_m", ur_max)
+      .field("interface_warning", interface_warning)
+      .field("cracks_near_interface", n_near_interface)
+      .field("steps", static_cast<std::uint64_t>(genesis_steps + install_steps) +
+                          system.n_cycles() - coupled_start)
+      .field("coupled_steps", system.n_cycles())
+      .field("timestep_s", system.timestep())
+      .field("wall_s", since());
+  j.key("cost_s")
+      .begin_object()
+      .field("genesis", pk.report.wall_seconds)
+      .field("dem", cost.dem)
+      .field("grid", cost.grid)
+      .field("coupling", cost.coupling)
+      .end_object();
+  j.end_object();
+  j.save(out / "summary.json");
+  say("wrote " + (out / "summary.json").string());
+  return converged ? 0 : 3;
+}
+
+} // namespace
+
+Scenario make_tunnel_scenario() {
+  Scenario s;
+  s.kind = "tunnel";
+  s.description = "coupled DEM/FD tunnel excavation in layered rock (paper §6)";
+  s.validate = [](Case& c) { read_inputs(c); };
+  s.run = run;
+  return s;
+}
+
+} // namespace stratum::driver
