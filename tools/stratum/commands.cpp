@@ -1,5 +1,7 @@
 #include "commands.hpp"
 
+#include "bench_command.hpp"
+
 #include <functional>
 #include <map>
 #include <stdexcept>
@@ -9,6 +11,8 @@ namespace stratum::driver {
 
 // Subcommand registration functions, one per command file; each stores its action in the table.
 void register_run_command(CLI::App& app, std::function<int()>& action);
+void register_check_command(CLI::App& app, std::function<int()>& action);
+void register_bench_grid_command(CLI::App& app); // bench_grid.cpp: `bench grid`, `bench cholmod`
 
 namespace {
 std::map<std::string, std::function<int()>>& actions() {
@@ -19,6 +23,10 @@ std::map<std::string, std::function<int()>>& actions() {
 
 void register_commands(CLI::App& app) {
   register_run_command(app, actions()["run"]);
+  register_check_command(app, actions()["check"]);
+  register_bench_dem_command(app);
+  register_bench_grid_command(app);
+  actions()["bench"] = [&app] { return run_selected_benchmark(bench_command(app)); };
 }
 
 int run_selected_command(CLI::App& app) {

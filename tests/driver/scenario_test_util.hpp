@@ -1,0 +1,62 @@
+#pragma once
+// Helpers of the scenario integration tests: a scratch directory, running the stratum binary, and
+// reading a file.
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace scenario_test {
+
+/// A fresh empty directory under the system temp dir (removed first if it exists).
+inline std::filesystem::path scratch_dir(const std::string& name) {
+  const auto d = std::filesystem::temp_directory_path() / ("stratum_test_" + name);
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+inline std::string read_text(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+inline void write_text(const std::filesystem::path& p, const std::string& text) {
+  std::ofstream(p) << text;
+}
+
+struct RunResult {
+  int exit_code = 0;
+  std::string output; ///< stdout + stderr
+};
+
+/// Runs `stratum <args>` (the binary the tests were built with) and captures its output.
+inline RunResult run_stratum(const std::string& args) {
+  const std::string cmd = std::string(STRATUM_BINARY) + " " + args + " 2>&1";
+  RunResult r;
+  FILE* f = popen(cmd.c_str(), "r");
+  if (!f)
+    return {-1, "popen failed"};
+  char buf[4096];
+  while (std::fgets(buf, sizeof buf, f))
+    r.output += buf;
+  const int status = pclose(f);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+/// The small disc of the integration tests: D = 20 mm with the paper's grains (~1160 particles, a
+/// few seconds per disc). A small disc has relatively more rim porosity, so genesis may miss the
+/// 0.16 target by up to 0.03.
+inline std::string small_disc_case(const std::string& extra) {
+  return "kind = \"brazilian\"\n"
+         "[rock]\nname = \"basic\"\n"
+         "[specimen]\ndiameter = \"20 mm\"\nporosity_tolerance = 0.03\n" +
+         extra;
+}
+
+} // namespace scenario_test

@@ -1,0 +1,70 @@
+// ctest-labels: integration
+// Bad input of the calibration scenarios (issue 4 "Bad input"): a missing rock, an unknown key, a
+// negative strength, beta outside [0, 90] deg, an inconsistent unit, and a bad sweep value each
+// give a clear error naming the key and write nothing (no output directory).
+#include "scenario_test_util.hpp"
+
+#include <doctest/doctest.h>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+using namespace scenario_test;
+
+namespace {
+
+// Runs the case text and checks: non-zero exit, every `expected` fragment in the message, and no
+// output directory.
+void expect_rejected(const std::string& name, const std::string& text,
+                     const std::vector<std::string>& expected) {
+  const auto dir = scratch_dir("bad_" + name);
+  write_text(dir / "case.toml", text);
+  const auto out = dir / "out";
+  const RunResult r = run_stratum("run " + (dir / "case.toml").string() + " --out " + out.string());
+  INFO(name << ": " << r.output);
+  CHECK(r.exit_code != 0);
+  for (const auto& e : expected)
+    CHECK_MESSAGE(r.output.find(e) != std::string::npos, e);
+  CHECK_FALSE(std::filesystem::exists(out));
+}
+
+} // namespace
+
+TEST_CASE("brazilian: bad input is rejected before anything is written") {
+  expect_rejected("missing_rock",
+                  small_disc_case("").replace(small_disc_case("").find("basic"), 5, "granite"),
+                  {"rock.name", "granite", "no rock"});
+  expect_rejected("unknown_key", small_disc_case("[test]\nangels = [\"0 deg\"]\n"),
+                  {"test.angels", "unknown"});
+  expect_rejected("negative_strength",
+                  small_disc_case("[rock.flat_joint]\ntensile_strength = \"-5 MPa\"\n"),
+                  {"rock.flat_joint.tensile_strength", "-5 MPa", "> 0"});
+  expect_rejected("beta_outside", small_disc_case("[test]\nangles = [\"0 deg\", \"95 deg\"]\n"),
+                  {"test.angles", "95"});
+  expect_rejected(
+      "inconsistent_unit",
+      "kind = \"brazilian\"\n[rock]\nname = \"basic\"\n[specimen]\ndiameter = \"50 MPa\"\n",
+      {"specimen.diameter", "MPa"});
+  expect_rejected("negative_sj_cohesion",
+                  small_disc_case("[rock.smooth_joint]\ncohesion = \"-1 MPa\"\n"),
+                  {"rock.smooth_joint.cohesion"});
+}
+
+TEST_CASE("ucs and sweep: bad input is rejected before anything is written") {
+  expect_rejected("ucs_beta",
+                  "kind = \"ucs\"\n[rock]\nname = \"slate\"\n[test]\nangles = [\"-5 deg\"]\n",
+                  {"test.angles"});
+  // A sweep point with a bad value: the error names the key it sets.
+  const auto dir = scratch_dir("bad_sweep_base");
+  write_text(dir / "base.toml", small_disc_case(""));
+  expect_rejected(
+      "sweep_value",
+      "kind = \"sweep\"\nbase = \"" + (dir / "base.toml").string() +
+          "\"\n[sweep]\nparameter = \"rock.flat_joint.slit_fraction\"\nvalues = [0.1, 1.5]\n",
+      {"rock.flat_joint.slit_fraction", "1.5"});
+  expect_rejected("sweep_no_base",
+                  "kind = \"sweep\"\nbase = \"/nonexistent/base.toml\"\n[sweep]\n"
+                  "parameter = \"a\"\nvalues = [1]\n",
+                  {"base", "does not exist"});
+}

@@ -1,0 +1,61 @@
+#pragma once
+// The rock library: one named rock of cases/rocks.toml (the paper's basic specimen of Table 2 /
+// Table 3 case 0 and the five calibrated rocks of Table 5, with their lab targets) read into the
+// DEM parameter structs, with per-case overrides (issue 4 "Driver and case files").
+//
+// A case file names its rock and may override any of the rock's keys under [rock]:
+//     [rock]
+//     name = "basic"                  # a top-level table of the library
+//     library = "../rocks.toml"       # optional; default: cases/rocks.toml of the source tree
+//     [rock.smooth_joint]
+//     cohesion = "20 MPa"             # replaces basic.smooth_joint.cohesion
+// Every key is validated (unit, range) where it is written, so an error names the case file or the
+// library file, the line, the key path, the value and the reason. Values the paper leaves open come
+// from the library (which writes them out, spec dem.md §9); keys absent from both take the spec §9
+// defaults of the DEM structs.
+#include "case_file.hpp"
+
+#include "stratum/dem/bond_installation.hpp"
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace stratum::driver {
+
+/// Laboratory targets and the paper's own numerical results for a rock ([P] Tables 1, 4; §5).
+struct RockLabTargets {
+  std::optional<double> e0, e90;             ///< lab Young's moduli E0, E90 [Pa] (Table 4)
+  std::optional<double> paper_e0, paper_e90; ///< the paper's PFC2D moduli [Pa] (Table 4)
+  std::string trend;                         ///< NFS trend I..V the paper reports ("" = none)
+  std::vector<double> table1_angles;         ///< β of the Table 1 Brazilian tests [rad]
+  std::vector<double> table1_strengths;      ///< Table 1 failure strengths [Pa]
+};
+
+/// One rock: everything build_rock_specimen needs besides the packing and the joint orientation.
+struct RockDefinition {
+  std::string name;                        ///< library key ("basic", "phyllite", ...)
+  std::string description;                 ///< one line from the library
+  std::string library;                     ///< the library file it came from
+  double density = 2800.0;                 ///< grain density ρ [kg/m³]
+  dem::LinearModel particle_contact;       ///< contacts that form later ([P] Table 2 "particle")
+  dem::FlatJointParameters flat_joint;     ///< FJ model (spec §3)
+  dem::FlatJointInstallation installation; ///< g_ratio, φ_s, strength means and sd (spec §3.2)
+  dem::SmoothJointParameters smooth_joint; ///< SJ model (spec §4)
+  double joint_spacing = 5e-3;             ///< distance between weak planes s [m] ([P] Table 2)
+  RockLabTargets lab;
+};
+
+/// Names of the rocks (top-level tables) of a library file, in file order.
+std::vector<std::string> rock_names(const std::string& library_file);
+
+/// The default library: cases/rocks.toml of the source tree.
+std::string default_rock_library();
+
+/// Reads `rock.name` (required), `rock.library` and the rock's keys (library values overridden by
+/// the case's rock.* keys). Throws CaseError for a missing or unknown rock, an unknown key in the
+/// library's rock tables, a bad unit or an out-of-range value. Keys under [rock] that are not rock
+/// parameters are left unread, so c.finish() reports them as unknown.
+RockDefinition read_rock(Case& c);
+
+} // namespace stratum::driver

@@ -1,0 +1,75 @@
+#pragma once
+// kind = "brazilian" (issue 4; spec dem.md §7; paper [P] §2, §4): discs of one rock at weak-plane
+// angles β, several seeds. Shared with the sweep and convergence-study scenarios, which run
+// Brazilian cases derived from a base case.
+#include "case_file.hpp"
+#include "platen_test.hpp"
+#include "rock_library.hpp"
+#include "scenario.hpp"
+
+#include "stratum/dem/genesis.hpp"
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace stratum::driver {
+
+/// Everything a Brazilian run reads from its case file (all validated by read_brazilian_inputs).
+struct BrazilianInputs {
+  RockDefinition rock;
+  dem::GenesisParameters genesis; ///< [specimen]: disc diameter, R_min, radius ratio, porosity, σ0
+  bool weak_planes = true;        ///< false: an unjointed isotropic disc (spec §10.7)
+  double joint_offset = 0.0;      ///< offset of the plane family from the centre [m] (spec §9)
+  std::vector<double> angles;     ///< β [rad], in [0, π/2]
+  std::vector<std::int64_t> seeds;
+  PlatenLoading loading;
+  double stress_radius = 0.0; ///< centre measurement circle radius [m] (spec §7.4)
+  int max_release_steps = 3000;
+  bool vtk = true;
+  int dem_threads = 1; ///< DEM threads of a specimen when specimens do not fill the threads
+};
+
+/// One disc (one seed, one angle).
+struct DiscResult {
+  double beta = 0.0;
+  std::int64_t seed = 0;
+  double peak_force = 0.0, sigma_t = 0.0;
+  std::size_t n_particles = 0;
+  std::size_t counts[dem::n_crack_modes] = {}; ///< per element, per mode
+  double fj_fraction = 0.0;
+  std::string pattern;
+  double f_path_sj = 0.0;
+  std::int64_t steps = 0;
+  double wall_s = 0.0, genesis_wall_s = 0.0;
+  std::string stop_reason;
+  QuasiStaticMeasures quasi_static;
+  double centre_sxx_over_sigma_t = 0.0; ///< −σ_xx/(2F/πD) at 0.5 F_peak (tension is −)
+  double centre_syy_over_sxx = 0.0;     ///< σ_yy/σ_xx at 0.5 F_peak (Hondros: −3)
+};
+
+/// Per-angle statistics over seeds and the curve analysis.
+struct BrazilianResults {
+  std::vector<DiscResult> discs; ///< angle-major, then seed, in input order
+  std::vector<double> sigma_t_mean, sigma_t_sd, nfs, fj_fraction;
+  std::vector<std::string> pattern;
+  std::string trend;
+  std::int64_t steps = 0;
+  double wall_s = 0.0;
+  double nfs_rms_vs_table1 = -1.0; ///< RMS NFS difference to Table 1 (< 0: no Table 1 data)
+};
+
+/// Reads and validates every key (then Case::finish()). Throws CaseError; writes nothing.
+BrazilianInputs read_brazilian_inputs(Case& c);
+
+/// Runs all discs (OpenMP over specimens, DEM single-threaded per disc when there are enough of
+/// them) and writes per-disc outputs under out_dir/beta_XX/seed_N/ and out_dir/summary.json.
+BrazilianResults run_brazilian(const BrazilianInputs& in, const std::filesystem::path& out_dir,
+                               bool quiet);
+
+/// The summary.json of a Brazilian run.
+void write_brazilian_summary(const std::filesystem::path& file, const BrazilianInputs& in,
+                             const BrazilianResults& r);
+
+} // namespace stratum::driver

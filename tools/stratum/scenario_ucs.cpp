@@ -1,0 +1,390 @@
+// kind = "ucs" (issue 4 "Uniaxial test"; spec dem.md §8; paper [P] §5, Table 4).
+//
+//   stratum run cases/ucs/phyllite.toml --out out/ucs_phyllite
+//   stratum run cases/ucs/basic.toml --set 'test.angles=["0 deg"]'
+//
+// A W × H = 50 × 100 mm specimen (spec §8; [P] gives no size) packed once per seed in a box, the
+// joint set rotated per angle β from the axial (y) direction (β = 0: planes parallel to the load →
+// E0; β = 90°: planes perpendicular → E90), loaded between two frictionless platens
+// (platen_test.hpp) with free lateral sides. σ_a = F/W (t = 1), ε_a = platen closure / H0. Moduli
+// (load_curve.hpp): E50 = secant modulus at 50 % of the peak stress (the primary figure, compared
+// with [P] Table 4) and the least-squares tangent between 25 % and 75 % of the peak. Poisson's
+// ratio ν (least squares over the same 25–75 % branch), with ε_lat from the mean x-displacement of
+// the gauge particles on the left and right faces (those within R_max of the face); ε_lat > 0 in
+// expansion and ε_a > 0 in compression, so ν = dε_lat/dε_a.
+#include "case_file.hpp"
+#include "json_writer.hpp"
+#include "load_curve.hpp"
+#include "platen_test.hpp"
+#include "rock_library.hpp"
+#include "scenario.hpp"
+
+#include "stratum/dem/genesis.hpp"
+#include "stratum/dem/parameter_check.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <iostream>
+#include <numbers>
+
+namespace stratum::driver {
+
+namespace {
+
+constexpr double kDeg = 180.0 / std::numbers::pi;
+
+struct UcsInputs {
+  RockDefinition rock;
+  dem::GenesisParameters genesis;
+  bool weak_planes = true;
+  double joint_offset = 0.0;
+  std::vector<double> angles;
+  std::vector<std::int64_t> seeds;
+  PlatenLoading loading;
+  int max_release_steps = 3000;
+  bool vtk = true;
+};
+
+struct UcsResult {
+  double beta = 0.0;
+  std::int64_t seed = 0;
+  UniaxialModuli moduli;
+  double nu = 0.0;
+  std::int64_t steps = 0;
+  double wall_s = 0.0;
+  std::string stop_reason;
+  QuasiStaticMeasures quasi_static;
+};
+
+UcsInputs read_inputs(Case& c) {
+  UcsInputs in;
+  in.rock = read_rock(c);
+  auto& g = in.genesis;
+  g.shape = dem::VesselShape::rectangle;
+  g.width = c.quantity("specimen.width", Dim::length, 50e-3, Range::positive());
+  g.height = c.quantity("specimen.height", Dim::length, 100e-3, Range::positive());
+  g.min_radius = c.quantity("specimen.min_radius", Dim::length, 0.2e-3, Range::positive());
+  g.radius_ratio =
+      c.quantity("specimen.radius_ratio", Dim::dimensionless, 1.66, Range::closed(1.0, 10.0));
+  g.porosity = c.quantity("specimen.porosity", Dim::dimensionless, 0.16, Range::closed(0.1, 0.5));
+  g.porosity_tolerance =
+      c.quantity("specimen.porosity_tolerance", Dim::dimensionless, 0.01, Range::positive());
+  g.locked_in_stress =
+      c.quantity("specimen.locked_in_stress", Dim::stress, 0.1e6, Range::positive());
+  g.density = in.rock.density;
+  g.effective_modulus = in.rock.particle_contact.effective_modulus;
+  if (std::min(g.width, g.height) < 10.0 * g.max_radius())
+    c.fail("specimen.width", "width and height must be at least 10 R_max");
+  in.weak_planes = c.boolean("specimen.weak_planes", true);
+  in.joint_offset = c.quantity("specimen.joint_offset", Dim::length, 0.0);
+  in.max_release_steps =
+      static_cast<int>(c.integer("specimen.max_release_steps", 3000, 0, 10'000'000));
+  // β from the axial direction ([P] §5): 0 → E0, 90° → E90.
+  in.angles =
+      c.quantity_list("test.angles", Dim::angle, std::vector<double>{0.0, std::numbers::pi / 2},
+                      Range::closed(0.0, std::numbers::pi / 2 + 1e-12));
+  if (in.angles.empty())
+    c.fail("test.angles", "needs at least one angle");
+  in.seeds = c.integer_list("test.seeds", std::vector<std::int64_t>{1}, 1, 1'000'000'000);
+  if (in.seeds.empty())
+    c.fail("test.seeds", "needs at least one seed");
+  auto& L = in.loading;
+  L.platen_velocity = c.quantity("loading.platen_velocity", Dim::velocity, 0.05, Range::positive());
+  L.ramp_travel = c.quantity("loading.ramp_travel", Dim::length, 5e-6, Range::positive());
+  L.platen_modulus = c.quantity("loading.platen_modulus", Dim::stress,
+                                in.rock.particle_contact.effective_modulus, Range::positive());
+  L.platen_friction = 0.0; // spec §8: frictionless platens
+  L.f_stop = c.quantity("loading.f_stop", Dim::dimensionless, 0.8, Range{0.0, 1.0, true, true});
+  L.max_travel = c.quantity("loading.max_travel", Dim::length, 0.01 * g.height, Range::positive());
+  L.filter_window = static_cast<int>(c.integer("loading.filter_window", 200, 1, 1'000'000));
+  L.sample_interval = static_cast<int>(c.integer("loading.sample_interval", 20, 1, 1'000'000));
+  L.stop_confirm_steps =
+      c.integer("loading.stop_confirm_steps", 5 * L.filter_window, 1, 100'000'000);
+  L.stop_confirm_travel = c.quantity("loading.stop_confirm_travel", Dim::length, 2.5e-4 * g.height,
+                                     Range::non_negative());
+  L.max_steps = c.integer("loading.max_steps", 3'000'000, 1);
+  L.track_energy = c.boolean("monitor.energy", true);
+  L.balance_tolerance =
+      c.quantity("monitor.balance_tolerance", Dim::dimensionless, 0.02, Range::positive());
+  L.ratio_tolerance =
+      c.quantity("monitor.ratio_tolerance", Dim::dimensionless, 1e-2, Range::positive());
+  L.kinetic_tolerance =
+      c.quantity("monitor.kinetic_tolerance", Dim::dimensionless, 0.05, Range::positive());
+  in.vtk = c.boolean("output.vtk", true);
+  c.finish();
+  try {
+    g.validate();
+  } catch (const dem::InvalidParameter& e) {
+    c.fail("specimen", e.what());
+  }
+  return in;
+}
+
+template <class F> void for_specimens(std::size_t n, int n_outer, F&& f) {
+  if (n_outer <= 1) {
+    for (std::size_t k = 0; k < n; ++k)
+      f(k);
+    return;
+  }
+#pragma omp parallel for schedule(dynamic, 1) num_threads(n_outer)
+  for (std::size_t k = 0; k < n; ++k)
+    f(k);
+}
+
+// Least-squares slope of y against x over the samples with 25-75 % of the peak stress, pre-peak.
+double branch_slope(const std::vector<double>& x, const std::vector<double>& y,
+                    const std::vector<double>& stress, double peak) {
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  int n = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    if (stress[i] < 0.25 * peak || stress[i] > 0.75 * peak)
+      continue;
+    sx += x[i];
+    sy += y[i];
+    sxx += x[i] * x[i];
+    sxy += x[i] * y[i];
+    ++n;
+  }
+  const double den = n * sxx - sx * sx;
+  return n >= 2 && den != 0.0 ? (n * sxy - sx * sy) / den : 0.0;
+}
+
+int run(Case& c, const RunOptions& options) {
+  const UcsInputs in = read_inputs(c);
+  prepare_output_dir(c, options);
+  install_interrupt_handlers();
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::size_t n_seeds = in.seeds.size(), n_angles = in.angles.size();
+  const std::size_t n_tasks = n_seeds * n_angles;
+  const int n_threads = std::max(1, omp_get_max_threads());
+  auto outer = [&](std::size_t n) {
+    return static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(n_threads), n));
+  };
+  std::exception_ptr error;
+  std::vector<dem::Packing> packings(n_seeds);
+  for_specimens(n_seeds, outer(n_seeds), [&](std::size_t i) {
+    try {
+      dem::GenesisParameters g = in.genesis;
+      g.seed = static_cast<std::uint64_t>(in.seeds[i]);
+      g.n_threads = 1;
+      packings[i] = dem::pack_specimen(g);
+      if (!options.quiet) {
+#pragma omp critical(stratum_log)
+        std::cerr << "genesis seed " << in.seeds[i] << ": " << packings[i].report.summary() << "\n";
+      }
+    } catch (...) {
+#pragma omp critical(stratum_error)
+      if (!error)
+        error = std::current_exception();
+    }
+  });
+  if (error)
+    std::rethrow_exception(error);
+  ProgressReporter reporter = ProgressReporter::for_stderr(options.quiet);
+  std::vector<UcsResult> res(n_tasks);
+  const auto& g = in.genesis;
+  for_specimens(n_tasks, outer(n_tasks), [&](std::size_t k) {
+    try {
+      const std::size_t ia = k / n_seeds, is = k % n_seeds;
+      UcsResult& u = res[k];
+      u.beta = in.angles[ia];
+      u.seed = in.seeds[is];
+      dem::RockSpecimenParameters rp;
+      rp.particle_contact = in.rock.particle_contact;
+      rp.flat_joint = in.rock.flat_joint;
+      rp.installation = in.rock.installation;
+      rp.installation.strength_seed = 1'000'003ULL * static_cast<std::uint64_t>(u.seed) + 2;
+      rp.installation.slit_seed = 1'000'033ULL * static_cast<std::uint64_t>(u.seed) + 3;
+      rp.smooth_joint = in.rock.smooth_joint;
+      if (in.weak_planes) {
+        dem::JointSet js;
+        js.angle = u.beta;
+        js.spacing = in.rock.joint_spacing;
+        js.offset = in.joint_offset;
+        js.origin_x = g.center_x;
+        js.origin_y = g.center_y;
+        rp.joint_sets.push_back(js);
+      }
+      rp.n_threads = 1;
+      rp.max_release_steps = in.max_release_steps;
+      dem::GenesisReport rep = packings[is].report;
+      auto sim = dem::build_rock_specimen(packings[is], rp, rep);
+      // Gauge particles for the lateral strain: those within R_max of the left or right face.
+      const auto& p = sim->particles();
+      double xmin = 1e300, xmax = -1e300;
+      for (std::size_t i = 0; i < p.size(); ++i) {
+        xmin = std::min(xmin, p.x[i] - p.radius[i]);
+        xmax = std::max(xmax, p.x[i] + p.radius[i]);
+      }
+      std::vector<std::uint32_t> left, right;
+      std::vector<double> x0(p.size());
+      for (std::size_t i = 0; i < p.size(); ++i) {
+        x0[p.id[i]] = p.x[i];
+        if (p.x[i] - p.radius[i] < xmin + g.max_radius())
+          left.push_back(p.id[i]);
+        if (p.x[i] + p.radius[i] > xmax - g.max_radius())
+          right.push_back(p.id[i]);
+      }
+      const double w0 = xmax - xmin;
+      auto lateral = [&](const dem::RockSimulation& s) {
+        const auto& q = s.particles();
+        double dl = 0.0, dr = 0.0;
+        for (auto id : left)
+          dl += q.x[q.index_of(id)] - x0[id];
+        for (auto id : right)
+          dr += q.x[q.index_of(id)] - x0[id];
+        return (dr / static_cast<double>(right.size()) - dl / static_cast<double>(left.size())) /
+               w0;
+      };
+      double ytop = -1e300, ybot = 1e300;
+      for (std::size_t i = 0; i < p.size(); ++i) {
+        ytop = std::max(ytop, p.y[i] + p.radius[i]);
+        ybot = std::min(ybot, p.y[i] - p.radius[i]);
+      }
+      const double h0 = ytop - ybot;
+      dem::CrackLog log;
+      auto progress = [&](const LoadSample& s) {
+#pragma omp critical(stratum_progress)
+        {
+          ProgressSample ps;
+          ps.step = s.step;
+          ps.time = s.time;
+          ps.unbalanced_ratio = s.unbalanced_ratio;
+          ps.kinetic_energy = s.kinetic;
+          ps.n_cracks = static_cast<std::int64_t>(s.n_cracks);
+          reporter.update(ps);
+        }
+      };
+      const auto region = dem::StressRegion::circle(g.center_x, g.center_y, 0.25 * g.width);
+      const PlatenTestResult pr = run_platen_test(*sim, log, in.loading, g.center_x, 0.75 * g.width,
+                                                  region, lateral, progress);
+      std::vector<double> strain, stress, lat;
+      for (const auto& s : pr.curve) {
+        if (s.travel > pr.peak_travel)
+          break;
+        strain.push_back(s.travel / h0);
+        stress.push_back(s.force_filtered / w0);
+        lat.push_back(s.lateral);
+      }
+      u.moduli = uniaxial_moduli(strain, stress);
+      u.nu = branch_slope(strain, lat, stress, u.moduli.peak_stress); // lateral expansion > 0
+      u.steps = pr.steps;
+      u.wall_s = pr.wall_s;
+      u.stop_reason = pr.stop_reason;
+      u.quasi_static = pr.quasi_static;
+      char dir[64];
+      std::snprintf(dir, sizeof dir, "beta_%02d/seed_%lld",
+                    static_cast<int>(std::lround(u.beta * kDeg)), static_cast<long long>(u.seed));
+      write_platen_outputs(options.out_dir / dir, pr, log, in.vtk, 2.0 * g.min_radius);
+      if (!options.quiet) {
+#pragma omp critical(stratum_log)
+        {
+          std::fprintf(stderr,
+                       "ucs beta = %.1f deg, seed %lld: E50 = %.2f GPa, E_t = %.2f GPa, nu = %.3f, "
+                       "peak %.1f MPa, %lld steps, %.1f s, stop: %s\n",
+                       u.beta * kDeg, static_cast<long long>(u.seed), u.moduli.e50 * 1e-9,
+                       u.moduli.e_tangent * 1e-9, u.nu, u.moduli.peak_stress * 1e-6,
+                       static_cast<long long>(u.steps), u.wall_s, u.stop_reason.c_str());
+          for (const auto& w : u.quasi_static.warnings)
+            std::fprintf(stderr, "  warning: %s\n", w.c_str());
+        }
+      }
+    } catch (...) {
+#pragma omp critical(stratum_error)
+      if (!error)
+        error = std::current_exception();
+    }
+  });
+  if (error)
+    std::rethrow_exception(error);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // Mean over seeds per angle.
+  std::vector<double> deg, e50, et, nu, peak;
+  std::int64_t steps = 0;
+  double bal = 0.0, ratio = 0.0, ke = 0.0;
+  std::vector<std::string> warnings;
+  for (std::size_t ia = 0; ia < n_angles; ++ia) {
+    double a = 0, b = 0, cc = 0, d = 0;
+    for (std::size_t is = 0; is < n_seeds; ++is) {
+      const UcsResult& u = res[ia * n_seeds + is];
+      a += u.moduli.e50;
+      b += u.moduli.e_tangent;
+      cc += u.nu;
+      d += u.moduli.peak_stress;
+      steps += u.steps;
+      bal = std::max(bal, u.quasi_static.force_balance_error_max);
+      ratio = std::max(ratio, u.quasi_static.unbalanced_ratio_mean);
+      ke = std::max(ke, u.quasi_static.kinetic_to_strain_max);
+      for (const auto& w : u.quasi_static.warnings)
+        warnings.push_back(w);
+    }
+    const double n = static_cast<double>(n_seeds);
+    deg.push_back(in.angles[ia] * kDeg);
+    e50.push_back(a / n);
+    et.push_back(b / n);
+    nu.push_back(cc / n);
+    peak.push_back(d / n);
+  }
+  JsonWriter j;
+  j.begin_object()
+      .field("kind", "ucs")
+      .field("rock", in.rock.name)
+      .field("width_m", g.width)
+      .field("height_m", g.height)
+      .field("seeds", in.seeds)
+      .field("beta_deg", deg)
+      .field("E50_Pa", e50)
+      .field("E_tangent_Pa", et)
+      .field("nu", nu)
+      .field("peak_stress_Pa", peak)
+      .field("modulus_definition", "E50 = secant at 50 % of peak (primary); E_tangent = "
+                                   "least-squares slope over 25-75 % of peak");
+  auto compare = [&](const char* name, double beta_deg, const std::optional<double>& lab,
+                     const std::optional<double>& paper) {
+    for (std::size_t ia = 0; ia < n_angles; ++ia) {
+      if (std::abs(deg[ia] - beta_deg) > 1e-6)
+        continue;
+      j.key(name).begin_object().field("E50_Pa", e50[ia]);
+      if (lab)
+        j.field("lab_Pa", *lab).field("diff_vs_lab", e50[ia] / *lab - 1.0);
+      if (paper)
+        j.field("paper_Pa", *paper).field("diff_vs_paper", e50[ia] / *paper - 1.0);
+      j.end_object();
+    }
+  };
+  compare("E0", 0.0, in.rock.lab.e0, in.rock.lab.paper_e0);
+  compare("E90", 90.0, in.rock.lab.e90, in.rock.lab.paper_e90);
+  j.field("steps", steps).field("wall_s", wall);
+  j.key("quasi_static")
+      .begin_object()
+      .field("force_balance_error_max", bal)
+      .field("unbalanced_ratio_mean_max", ratio)
+      .field("kinetic_to_strain_max", ke)
+      .field("warnings", warnings)
+      .end_object();
+  j.end_object();
+  j.save(options.out_dir / "summary.json");
+  std::printf("UCS, rock %s, %.0f x %.0f mm\n%8s %10s %10s %7s %10s\n", in.rock.name.c_str(),
+              g.width * 1e3, g.height * 1e3, "beta", "E50 GPa", "Et GPa", "nu", "peak MPa");
+  for (std::size_t ia = 0; ia < n_angles; ++ia)
+    std::printf("%8.1f %10.2f %10.2f %7.3f %10.1f\n", deg[ia], e50[ia] * 1e-9, et[ia] * 1e-9,
+                nu[ia], peak[ia] * 1e-6);
+  std::printf("%lld steps, %.1f s; summary %s\n", static_cast<long long>(steps), wall,
+              (options.out_dir / "summary.json").string().c_str());
+  return interrupt_requested() ? 130 : 0;
+}
+
+} // namespace
+
+Scenario make_ucs_scenario() {
+  return {"ucs",
+          "uniaxial compression of one rock at weak-plane angles beta: E50, E_t, nu (issue 4)",
+          [](Case& c) { (void)read_inputs(c); }, run};
+}
+
+} // namespace stratum::driver

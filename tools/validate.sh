@@ -1,0 +1,55 @@
+#!/usr/bin/env bash
+# Issue 4 acceptance runs, then docs/validation.md from their summaries (one command):
+#   tools/validate.sh [--full] [--out DIR] [--bin PATH/TO/stratum]
+# Default ("quick", what fits a shared 2-core machine): 25 mm discs and 25 x 50 mm UCS specimens with
+# the paper's particle size (R_min = 0.2 mm), one seed. --full: the paper-size 50 mm discs, 50 x 100 mm
+# UCS and 3 seeds (hours on 2 cores). Runs whose summary.json exists are not repeated (re-run to
+# resume); the report lists every figure measured so far, including misses.
+set -uo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+out="$root/out/validation"
+bin="$root/build/release/tools/stratum/stratum"
+full=0
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --full) full=1 ;;
+    --out) out="$2"; shift ;;
+    --bin) bin="$2"; shift ;;
+    *) echo "usage: $0 [--full] [--out DIR] [--bin STRATUM]" >&2; exit 2 ;;
+  esac
+  shift
+done
+mkdir -p "$out"
+if [ $full = 1 ]; then
+  size=(); ucs_size=(); seeds='[1,2,3]'
+else
+  size=(--set 'specimen.diameter="25 mm"'); ucs_size=(--set 'specimen.width="25 mm"' --set 'specimen.height="50 mm"'); seeds='[1]'
+fi
+run() { # name case args...
+  local name=$1 case_file=$2; shift 2
+  if [ -f "$out/$name/summary.json" ]; then echo "== $name: done"; return 0; fi
+  echo "== $name: $bin run $case_file --out $out/$name $*"
+  local t0=$(date +%s)
+  "$bin" run "$case_file" --out "$out/$name" "$@" > "$out/$name.log" 2>&1
+  local rc=$?
+  echo "   exit $rc after $(( $(date +%s) - t0 )) s"
+}
+B="$root/cases/brazilian"
+# 1. Table 3 case 0 (also case 2 phi_s = 0.1 and case 3 sigma_c = c_b = 50 MPa: the same parameters).
+run case0 "$B/basic.toml" "${size[@]}" --set "test.seeds=$seeds"
+# 4. speed: the case-0 disc at beta = 90 deg at v/2 (v = the default, from case0).
+run case0_half_speed "$B/basic.toml" "${size[@]}" --set "test.seeds=[1]" --set 'test.angles=["90 deg"]' --set 'loading.platen_velocity="0.025 m/s"'
+run case0_speed_ref "$B/basic.toml" "${size[@]}" --set "test.seeds=[1]" --set 'test.angles=["90 deg"]'
+# 2. Table 3 case 2: phi_s = 0.3 and 0.4 (0.1 is case 0).
+run case2_phis_0.3 "$B/basic.toml" "${size[@]}" --set "test.seeds=$seeds" --set rock.flat_joint.slit_fraction=0.3
+run case2_phis_0.4 "$B/basic.toml" "${size[@]}" --set "test.seeds=$seeds" --set rock.flat_joint.slit_fraction=0.4
+# 3. Table 5 rocks: UCS E0/E90, then the NFS curves.
+for r in poster_sandstone phyllite boryeong_shale slate leubsdorfer_gneiss; do
+  run "ucs_$r" "$root/cases/ucs/$r.toml" "${ucs_size[@]}"
+done
+for r in poster_sandstone leubsdorfer_gneiss phyllite boryeong_shale slate; do
+  run "nfs_$r" "$B/$r.toml" "${size[@]}" --set "test.seeds=$seeds"
+done
+# 5. performance: one paper-size 50 mm disc (beta = 90 deg) to stop.
+run perf_disc50 "$B/basic.toml" --set "test.seeds=[1]" --set 'test.angles=["90 deg"]' --set output.vtk=false
+python3 "$root/tools/validation_report.py" "$out" "$root/docs/validation.md" $([ $full = 1 ] && echo --full)
