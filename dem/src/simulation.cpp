@@ -578,13 +578,38 @@ void SimulationCore::integrate_(bool gather) {
   const double* cf = cf_.data();
   const double* xr = x_ref_.data();
   const double* yr = y_ref_.data();
+  // Particle arrays as restrict pointers hoisted out of the loop, so that the stores to velocities,
+  // positions and forces cannot force reloads of the others.
+  double* __restrict px = p.x.data();
+  double* __restrict py = p.y.data();
+  double* __restrict pth = p.theta.data();
+  double* __restrict pvx = p.vx.data();
+  double* __restrict pvy = p.vy.data();
+  double* __restrict pw = p.omega.data();
+  double* __restrict pfx = p.fx.data();
+  double* __restrict pfy = p.fy.data();
+  double* __restrict pm = p.moment.data();
+  const double* __restrict fax_ = p.fx_applied.data();
+  const double* __restrict fay_ = p.fy_applied.data();
+  const double* __restrict ma_ = p.moment_applied.data();
+  const double* __restrict mass = p.mass.data();
+  const double* __restrict inv_m = p.inv_mass.data();
+  const double* __restrict inv_i = p.inv_inertia.data();
+  const double* __restrict in_m = p.inertial_mass.data();
+  const double* __restrict in_i = p.inertial_inertia.data();
+  const double* __restrict rad = p.radius.data();
+  const std::uint8_t* __restrict fixed = p.fixed.data();
+  const std::uint32_t* __restrict pid = p.id.data();
   // acc: 0 kinetic, 1 damping dissipation, 2 boundary work, 3 first bad stable id (min),
-  // 4 largest squared displacement since the last rebuild (max)
-  auto body = [&](std::size_t begin, std::size_t end, double* acc) {
+  // 4 largest squared displacement since the last rebuild (max). Gather, Track and Gravity are
+  // template parameters so that each combination is its own loop without the others' work.
+  auto body = [&]<bool Gather, bool Track, bool Gravity>(std::size_t begin, std::size_t end,
+                                                         double* acc) {
     // Local sums (see LinearBatch::update): acc is written once at the end.
     double kin = 0.0, damp = 0.0, work = 0.0, bad = no_bad, disp2 = 0.0;
     for (std::size_t i = begin; i < end; ++i) {
-      if (gather) {
+      double fx, fy, m;
+      if constexpr (Gather) {
         double sx = 0.0, sy = 0.0, sm = 0.0;
         for (std::uint32_t e = start[i]; e < start[i + 1]; ++e) {
           const std::uint32_t en = entry[e]; // see gather_()
@@ -594,16 +619,18 @@ void SimulationCore::integrate_(bool gather) {
           sy += sgn * f[1];
           sm += cf[2 * std::size_t(en) + 2 - (en & 1u)];
         }
-        const double m_g = gravity ? p.mass[i] : 0.0; // gravity acts on the real mass (§1.5)
-        p.fx[i] = sx + p.fx_applied[i] + m_g * gx;
-        p.fy[i] = sy + p.fy_applied[i] + m_g * gy;
-        p.moment[i] = sm + p.moment_applied[i];
+        const double m_g = Gravity ? mass[i] : 0.0; // gravity acts on the real mass (§1.5)
+        fx = sx + fax_[i] + m_g * gx;
+        fy = sy + fay_[i] + m_g * gy;
+        m = sm + ma_[i];
+        pfx[i] = fx, pfy[i] = fy, pm[i] = m;
+      } else {
+        fx = pfx[i], fy = pfy[i], m = pm[i];
       }
-      const double vx0 = p.vx[i], vy0 = p.vy[i], w0 = p.omega[i];
+      const double vx0 = pvx[i], vy0 = pvy[i], w0 = pw[i];
       double vx1 = vx0, vy1 = vy0, w1 = w0;
-      if (!p.fixed[i]) {
-        const double fx = p.fx[i], fy = p.fy[i], m = p.moment[i];
-        const double ax = fx * p.inv_mass[i], ay = fy * p.inv_mass[i], aw = m * p.inv_inertia[i];
+      if (!fixed[i]) {
+        const double ax = fx * inv_m[i], ay = fy * inv_m[i], aw = m * inv_i[i];
         // PFC local damping, YADE form (§1.3): a_i *= 1 - alpha sign(F_i (v_i + dt a_i / 2)).
         const double dax = -alpha * sign(fx * (vx0 + 0.5 * dt * ax)) * ax;
         const double day = -alpha * sign(fy * (vy0 + 0.5 * dt * ay)) * ay;
@@ -611,37 +638,53 @@ void SimulationCore::integrate_(bool gather) {
         vx1 = vx0 + (ax + dax) * dt;
         vy1 = vy0 + (ay + day) * dt;
         w1 = w0 + (aw + daw) * dt;
-        p.vx[i] = vx1, p.vy[i] = vy1, p.omega[i] = w1;
-        if (track) {
-          const double mi = p.inertial_mass[i], ii = p.inertial_inertia[i];
+        pvx[i] = vx1, pvy[i] = vy1, pw[i] = w1;
+        if constexpr (Track) {
+          const double mi = in_m[i], ii = in_i[i];
           // Damping force m da does work over the step with the mid-step velocity (v- + v+)/2.
           damp -= (mi * (dax * (vx0 + vx1) + day * (vy0 + vy1)) + ii * daw * (w0 + w1)) * 0.5 * dt;
           kin += 0.5 * (mi * (vx0 * vx1 + vy0 * vy1) + ii * w0 * w1);
-          const double m_g = gravity ? p.mass[i] : 0.0;
-          const double fax = p.fx_applied[i] + m_g * gx;
-          const double fay = p.fy_applied[i] + m_g * gy;
-          const double ma = p.moment_applied[i];
+          const double m_g = Gravity ? mass[i] : 0.0;
+          const double fax = fax_[i] + m_g * gx;
+          const double fay = fay_[i] + m_g * gy;
+          const double ma = ma_[i];
           if (fax != 0.0 || fay != 0.0 || ma != 0.0) // rare: skip the flops for unloaded particles
             work += (fax * (vx0 + vx1) + fay * (vy0 + vy1) + ma * (w0 + w1)) * 0.5 * dt;
         }
-      } else if (track) {
+      } else if constexpr (Track) {
         // A prescribed-velocity particle acts like a wall: it does work -F . v dt on the others.
-        work -= ((p.fx[i] - p.fx_applied[i]) * vx0 + (p.fy[i] - p.fy_applied[i]) * vy0 +
-                 (p.moment[i] - p.moment_applied[i]) * w0) *
-                dt;
+        work -= ((fx - fax_[i]) * vx0 + (fy - fay_[i]) * vy0 + (m - ma_[i]) * w0) * dt;
       }
-      const double xn = p.x[i] + vx1 * dt, yn = p.y[i] + vy1 * dt;
-      p.x[i] = xn;
-      p.y[i] = yn;
-      p.theta[i] += w1 * dt;
+      const double xn = px[i] + vx1 * dt, yn = py[i] + vy1 * dt;
+      px[i] = xn;
+      py[i] = yn;
+      pth[i] += w1 * dt;
       const double ddx = xn - xr[i], ddy = yn - yr[i];
       disp2 = std::max(disp2, ddx * ddx + ddy * ddy);
       // Explosion / NaN check without a square root; a NaN fails the comparison.
-      const double lim = max_move * p.radius[i];
+      const double lim = max_move * rad[i];
       if (!((vx1 * vx1 + vy1 * vy1) * (dt * dt) <= lim * lim) || !(std::abs(w1) < 1e300))
-        bad = std::min(bad, double(p.id[i]));
+        bad = std::min(bad, double(pid[i]));
     }
     acc[0] = kin, acc[1] = damp, acc[2] = work, acc[3] = bad, acc[4] = disp2;
+  };
+  auto run_block = [&](std::size_t begin, std::size_t end, double* acc) {
+    // 8 instantiations; the flags are constant over the step.
+    if (gather) {
+      if (track)
+        gravity ? body.template operator()<true, true, true>(begin, end, acc)
+                : body.template operator()<true, true, false>(begin, end, acc);
+      else
+        gravity ? body.template operator()<true, false, true>(begin, end, acc)
+                : body.template operator()<true, false, false>(begin, end, acc);
+    } else {
+      if (track)
+        gravity ? body.template operator()<false, true, true>(begin, end, acc)
+                : body.template operator()<false, true, false>(begin, end, acc);
+      else
+        gravity ? body.template operator()<false, false, true>(begin, end, acc)
+                : body.template operator()<false, false, false>(begin, end, acc);
+    }
   };
   std::array<double, 5> sums{};
   {
@@ -652,7 +695,7 @@ void SimulationCore::integrate_(bool gather) {
 #pragma omp parallel for num_threads(settings_.n_threads) schedule(static)
     for (std::size_t b = 0; b < n_blocks; ++b) {
       std::array<double, 5> acc{};
-      body(b * block, std::min(n, (b + 1) * block), acc.data());
+      run_block(b * block, std::min(n, (b + 1) * block), acc.data());
       part_[b] = acc;
     }
     sums[3] = no_bad;
