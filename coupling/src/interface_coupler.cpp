@@ -20,8 +20,8 @@ InterfaceCoupler::InterfaceCoupler(GridInterfaceView& grid, ParticleWallView& pa
                                 " interface nodes; a closed interface has one segment per node");
   }
   if (exchange_interval < 1) {
-    throw std::invalid_argument("coupling exchange interval = " +
-                                std::to_string(exchange_interval) + ": must be >= 1");
+    throw std::invalid_argument(
+        "coupling exchange interval = " + std::to_string(exchange_interval) + ": must be >= 1");
   }
   for (std::size_t k = 0; k < n; ++k) {
     const Vec2 a = grid_.node_position(k);

@@ -121,7 +121,8 @@ BoxPacking make_box_packing(LinearSimulation& sim, const BoxPackingOptions& o) {
   // 100 steps) or relaxation_steps have run.
   for (std::size_t s = 0; s < o.relaxation_steps; s += 100) {
     sim.run(100);
-    if (sim.unbalanced_force_ratio() < o.relaxation_ratio) break;
+    if (sim.unbalanced_force_ratio() < o.relaxation_ratio)
+      break;
   }
   BoxPacking out;
   out.side = final_side;

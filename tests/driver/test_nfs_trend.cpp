@@ -69,8 +69,8 @@ TEST_CASE("trend rule on Table 1 agrees with the paper's labels") {
       ++agree;
       ++per_class_agree[got];
     } else {
-      std::cout << "  Table 1 curve " << id << " (" << c.rock << "): paper " << c.trend
-                << ", rule " << got << "\n";
+      std::cout << "  Table 1 curve " << id << " (" << c.rock << "): paper " << c.trend << ", rule "
+                << got << "\n";
     }
   }
   std::cout << "trend rule agrees with the paper on " << agree << " of 23 curves\n";

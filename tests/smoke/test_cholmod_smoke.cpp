@@ -18,8 +18,16 @@ TEST_CASE("CHOLMOD factors and solves an SPD tridiagonal system") {
   auto* vx = static_cast<double*>(t->x);
   std::size_t k = 0;
   for (int i = 0; i < n; ++i) {
-    ri[k] = i; ci[k] = i; vx[k] = 3.0; ++k;
-    if (i + 1 < n) { ri[k] = i + 1; ci[k] = i; vx[k] = -1.0; ++k; }
+    ri[k] = i;
+    ci[k] = i;
+    vx[k] = 3.0;
+    ++k;
+    if (i + 1 < n) {
+      ri[k] = i + 1;
+      ci[k] = i;
+      vx[k] = -1.0;
+      ++k;
+    }
   }
   t->nnz = k;
   cholmod_sparse* a = cholmod_triplet_to_sparse(t, 0, &c);
@@ -32,8 +40,10 @@ TEST_CASE("CHOLMOD factors and solves an SPD tridiagonal system") {
   double max_res = 0.0;
   for (int i = 0; i < n; ++i) {
     double r = 3.0 * xv[i] - 1.0;
-    if (i > 0) r -= xv[i - 1];
-    if (i + 1 < n) r -= xv[i + 1];
+    if (i > 0)
+      r -= xv[i - 1];
+    if (i + 1 < n)
+      r -= xv[i + 1];
     max_res = std::fmax(max_res, std::fabs(r));
   }
   CHECK(max_res < 1e-12);

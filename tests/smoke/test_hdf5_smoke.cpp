@@ -18,14 +18,19 @@ TEST_CASE("HDF5 writes and reads back a dataset with a unit attribute") {
   REQUIRE(f >= 0);
   hsize_t dims[1] = {data.size()};
   hid_t space = H5Screate_simple(1, dims, nullptr);
-  hid_t ds = H5Dcreate2(f, "values", H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  hid_t ds =
+      H5Dcreate2(f, "values", H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
   REQUIRE(H5Dwrite(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) >= 0);
   hid_t str = H5Tcopy(H5T_C_S1);
   H5Tset_size(str, 2);
   hid_t aspace = H5Screate(H5S_SCALAR);
   hid_t attr = H5Acreate2(ds, "unit", str, aspace, H5P_DEFAULT, H5P_DEFAULT);
   REQUIRE(H5Awrite(attr, str, "Pa") >= 0);
-  H5Aclose(attr); H5Sclose(aspace); H5Dclose(ds); H5Sclose(space); H5Fclose(f);
+  H5Aclose(attr);
+  H5Sclose(aspace);
+  H5Dclose(ds);
+  H5Sclose(space);
+  H5Fclose(f);
 
   f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   REQUIRE(f >= 0);
@@ -37,6 +42,9 @@ TEST_CASE("HDF5 writes and reads back a dataset with a unit attribute") {
   char unit[3] = {0, 0, 0};
   H5Aread(attr, str, unit);
   CHECK(std::string(unit, 2) == "Pa");
-  H5Aclose(attr); H5Tclose(str); H5Dclose(ds); H5Fclose(f);
+  H5Aclose(attr);
+  H5Tclose(str);
+  H5Dclose(ds);
+  H5Fclose(f);
   std::remove(path.c_str());
 }

@@ -29,7 +29,9 @@ struct DisjointSets {
   }
 };
 
-std::int64_t cell_key(std::int64_t i, std::int64_t j) { return (i << 32) ^ (j & 0xffffffff); }
+std::int64_t cell_key(std::int64_t i, std::int64_t j) {
+  return (i << 32) ^ (j & 0xffffffff);
+}
 } // namespace
 
 FracturePattern classify_fracture_pattern(const std::vector<CrackPoint>& cracks,
@@ -43,7 +45,8 @@ FracturePattern classify_fracture_pattern(const std::vector<CrackPoint>& cracks,
     out.pattern = "none";
     return out;
   }
-  // Single-linkage clustering on a cell grid of size link_distance: neighbours lie in the 3x3 cells.
+  // Single-linkage clustering on a cell grid of size link_distance: neighbours lie in the 3x3
+  // cells.
   std::unordered_map<std::int64_t, std::vector<std::size_t>> cells;
   auto cell_of = [&](double v) { return static_cast<std::int64_t>(std::floor(v / link_distance)); };
   for (std::size_t k = 0; k < cracks.size(); ++k) {

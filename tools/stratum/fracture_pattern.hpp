@@ -1,7 +1,9 @@
 #pragma once
-// Fracture pattern of a failed specimen: LA (along the weak planes), NLA (across them) or MF (mixed)
+// Fracture pattern of a failed specimen: LA (along the weak planes), NLA (across them) or MF
+// (mixed)
 // ([P] §4.1; quantitative proxy of spec dem.md §7.6).
-//   1. Cracks closer than `link_distance` (default 2 <R>) belong to one macro-crack (single linkage).
+//   1. Cracks closer than `link_distance` (default 2 <R>) belong to one macro-crack (single
+//   linkage).
 //   2. The main crack is the macro-crack with the most cracks.
 //   3. f_path_sj = fraction of the main crack's cracks that lie on smooth joints.
 //   4. LA if f_path_sj >= 0.7, NLA if f_path_sj <= 0.2, MF otherwise.

@@ -1,6 +1,6 @@
 #pragma once
-// Analysis of laboratory-style load curves: the Brazilian platen force and the uniaxial stress-strain
-// curve (spec dem.md §7.2, §7.3, §8).
+// Analysis of laboratory-style load curves: the Brazilian platen force and the uniaxial
+// stress-strain curve (spec dem.md §7.2, §7.3, §8).
 #include <cstddef>
 #include <vector>
 
@@ -49,6 +49,7 @@ struct UniaxialModuli {
 
 /// strain and stress are samples of the loading branch (compression positive), in time order.
 /// Throws std::invalid_argument when the curve has too few points before its peak.
-UniaxialModuli uniaxial_moduli(const std::vector<double>& strain, const std::vector<double>& stress);
+UniaxialModuli uniaxial_moduli(const std::vector<double>& strain,
+                               const std::vector<double>& stress);
 
 } // namespace stratum::driver

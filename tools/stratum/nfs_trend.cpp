@@ -15,7 +15,8 @@ namespace {
 std::vector<double> ranks(const std::vector<double>& v) {
   std::vector<std::size_t> idx(v.size());
   std::iota(idx.begin(), idx.end(), 0);
-  std::stable_sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) { return v[a] < v[b]; });
+  std::stable_sort(idx.begin(), idx.end(),
+                   [&](std::size_t a, std::size_t b) { return v[a] < v[b]; });
   std::vector<double> r(v.size());
   for (std::size_t i = 0; i < idx.size();) {
     std::size_t j = i;
@@ -57,7 +58,8 @@ double line_fit_rss(const std::vector<double>& basis, const std::vector<double>&
 }
 
 // Least-squares slope of y over x for the samples with lo <= x <= hi.
-double window_slope(const std::vector<double>& x, const std::vector<double>& y, double lo, double hi) {
+double window_slope(const std::vector<double>& x, const std::vector<double>& y, double lo,
+                    double hi) {
   double sx = 0, sy = 0, sxx = 0, sxy = 0, n = 0;
   for (std::size_t i = 0; i < x.size(); ++i) {
     if (x[i] >= lo && x[i] <= hi) {
@@ -134,7 +136,8 @@ std::string classify_nfs_trend(const std::vector<double>& beta_deg,
   if (rho < rule.rho_trend && window_slope(beta_deg, nfs, 0.0, 90.0) * 90.0 < rule.net_rise) {
     return "I";
   }
-  if (rho >= rule.rho_systematic && window_slope(beta_deg, nfs, 0.0, 45.0) * 45.0 > rule.half_rise &&
+  if (rho >= rule.rho_systematic &&
+      window_slope(beta_deg, nfs, 0.0, 45.0) * 45.0 > rule.half_rise &&
       window_slope(beta_deg, nfs, 45.0, 90.0) * 45.0 > rule.half_rise) {
     return "II";
   }

@@ -13,8 +13,10 @@
 //         trend and a small range;
 //   3. II if the rank correlation is at least `rho_systematic` (0.9) and the least-squares slope of
 //         NFS over each half (0-45 deg and 45-90 deg) rises by more than `half_rise` (0.05 NFS per
-//         45 deg, about the scatter of repeated Brazilian tests): it increases over the whole interval;
-//   4. otherwise the better least-squares fit of two hinge shapes: III = c + s max(0, beta - h) with
+//         45 deg, about the scatter of repeated Brazilian tests): it increases over the whole
+//         interval;
+//   4. otherwise the better least-squares fit of two hinge shapes: III = c + s max(0, beta - h)
+//   with
 //      h in [30, 60] deg, IV = c + s min(beta, h) with h in [45, 70] deg (the hinge ranges of the
 //      paper's definitions, scanned every 5 deg).
 // On Table 1's 23 measured curves this agrees with the paper's labels for 19 (tests/driver/

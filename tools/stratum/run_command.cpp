@@ -15,8 +15,9 @@ void register_run_command(CLI::App& app, std::function<int()>& action) {
   auto opts = std::make_shared<RunOptions>();
   auto out = std::make_shared<std::string>();
   auto restart = std::make_shared<std::string>();
-  CLI::App* cmd = app.add_subcommand("run", "Run a case file (kind = brazilian, ucs, sweep, tunnel, "
-                                            "elastic_hole, ...)");
+  CLI::App* cmd =
+      app.add_subcommand("run", "Run a case file (kind = brazilian, ucs, sweep, tunnel, "
+                                "elastic_hole, ...)");
   cmd->add_option("case", opts->case_file, "case file (TOML)")->required();
   cmd->add_option("--out", *out, "output directory (default: out/<case name>)");
   cmd->add_option("--set", opts->overrides, "override a case key: key.path=value (repeatable)");

@@ -7,11 +7,11 @@
 namespace stratum::driver {
 
 // One factory per scenario file (tools/stratum/scenario_<kind>.cpp).
-Scenario make_elastic_hole_scenario(); // scenario_elastic_hole.cpp
-Scenario make_brazilian_scenario();    // scenario_brazilian.cpp
-Scenario make_ucs_scenario();          // scenario_ucs.cpp
-Scenario make_tunnel_scenario();       // scenario_tunnel.cpp
-Scenario make_sweep_scenario();        // scenario_sweep.cpp
+Scenario make_elastic_hole_scenario();      // scenario_elastic_hole.cpp
+Scenario make_brazilian_scenario();         // scenario_brazilian.cpp
+Scenario make_ucs_scenario();               // scenario_ucs.cpp
+Scenario make_tunnel_scenario();            // scenario_tunnel.cpp
+Scenario make_sweep_scenario();             // scenario_sweep.cpp
 Scenario make_convergence_study_scenario(); // scenario_sweep.cpp
 
 const std::vector<Scenario>& all_scenarios() {

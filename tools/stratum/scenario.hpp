@@ -1,11 +1,11 @@
 #pragma once
 // Scenarios: what `stratum run CASE.toml` does for each `kind` of case file.
 //
-// A scenario reads every key it uses through Case (so unknown keys and bad values are caught), and it
-// reads and validates all of them before it writes anything. `validate` does exactly that reading and
-// nothing else, so `stratum check` and `stratum run` accept the same files. To add a scenario: write
-// tools/stratum/scenario_<kind>.cpp with a `Scenario make_<kind>_scenario()` and add one line to
-// all_scenarios() in scenario.cpp.
+// A scenario reads every key it uses through Case (so unknown keys and bad values are caught), and
+// it reads and validates all of them before it writes anything. `validate` does exactly that
+// reading and nothing else, so `stratum check` and `stratum run` accept the same files. To add a
+// scenario: write tools/stratum/scenario_<kind>.cpp with a `Scenario make_<kind>_scenario()` and
+// add one line to all_scenarios() in scenario.cpp.
 #include "case_file.hpp"
 
 #include <filesystem>
@@ -18,13 +18,13 @@ namespace stratum::driver {
 
 /// Options of `stratum run` that are not part of the case file.
 struct RunOptions {
-  std::filesystem::path case_file;            ///< the case file as given
-  std::filesystem::path out_dir;              ///< output directory (created after validation)
-  std::vector<std::string> overrides;         ///< --set key=value, already applied to the Case
+  std::filesystem::path case_file;              ///< the case file as given
+  std::filesystem::path out_dir;                ///< output directory (created after validation)
+  std::vector<std::string> overrides;           ///< --set key=value, already applied to the Case
   std::optional<std::filesystem::path> restart; ///< --restart FILE
-  bool allow_changed_case = false;            ///< --allow-changed-case with --restart
-  bool quiet = false;                         ///< --quiet: no progress lines
-  int threads = 0;                            ///< --threads (0: OpenMP default)
+  bool allow_changed_case = false;              ///< --allow-changed-case with --restart
+  bool quiet = false;                           ///< --quiet: no progress lines
+  int threads = 0;                              ///< --threads (0: OpenMP default)
 };
 
 struct Scenario {
@@ -43,8 +43,8 @@ const Scenario* find_scenario(const std::string& kind);
 /// Reads `kind` from the case and returns its scenario; throws CaseError for an unknown kind.
 const Scenario& scenario_for(Case& c);
 
-/// Creates options.out_dir (and parents) and writes the resolved case into it as resolved_case.toml.
-/// Call only after Case::finish() succeeded.
+/// Creates options.out_dir (and parents) and writes the resolved case into it as
+/// resolved_case.toml. Call only after Case::finish() succeeded.
 void prepare_output_dir(const Case& c, const RunOptions& options);
 
 } // namespace stratum::driver

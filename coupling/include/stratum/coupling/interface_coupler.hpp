@@ -1,18 +1,19 @@
 #pragma once
-// Boundary particle/grid data transfer after Indraratna (Buddhima) et al. (spec continuum_coupling.md
-// §4.1, §4.3): every edge of the grid's inner boundary is a DEM wall segment whose end points are
-// the grid nodes. Each cycle:
+// Boundary particle/grid data transfer after Indraratna (Buddhima) et al. (spec
+// continuum_coupling.md §4.1, §4.3): every edge of the grid's inner boundary is a DEM wall segment
+// whose end points are the grid nodes. Each cycle:
 //   1. move_segments(): segment end points and velocities := node positions and velocities;
 //   2. (the DEM computes its contact forces, the grid its internal forces)
 //   3. transfer_forces(): each segment contact's force goes to the two end nodes by the lever rule
-//      F_a += (1 - xi) F, F_b += xi F — the transpose of the velocity interpolation, so the power the
-//      segments receive equals the power the nodes receive (no energy is created or destroyed);
+//      F_a += (1 - xi) F, F_b += xi F — the transpose of the velocity interpolation, so the power
+//      the segments receive equals the power the nodes receive (no energy is created or destroyed);
 //      contact stiffness goes to the nodes' stability estimate with the same weights.
-// Shared corner nodes: segment s ends at node s+1, which starts segment s+1, so corners cannot open.
+// Shared corner nodes: segment s ends at node s+1, which starts segment s+1, so corners cannot
+// open.
 //
-// Exchange interval N (a speed/error knob, default 1 = every cycle): with N > 1 the segments are moved
-// every N cycles only (they keep their last velocities in between) and the nodes receive, every
-// cycle, the forces of the last exchange. The lag this introduces is measured in
+// Exchange interval N (a speed/error knob, default 1 = every cycle): with N > 1 the segments are
+// moved every N cycles only (they keep their last velocities in between) and the nodes receive,
+// every cycle, the forces of the last exchange. The lag this introduces is measured in
 // tests/coupling/test_interface_coupler.cpp.
 #include "stratum/coupling/participant_views.hpp"
 

@@ -1,8 +1,8 @@
 #pragma once
 // Lever rule between a wall segment and its two end nodes (spec continuum_coupling.md §4.3).
-// The velocity at a point of the segment is interpolated linearly from the end nodes; a force at that
-// point goes back to the nodes with the same weights (the transpose of the velocity map), so the power
-// on the segment equals the power on the nodes and the coupling creates no energy.
+// The velocity at a point of the segment is interpolated linearly from the end nodes; a force at
+// that point goes back to the nodes with the same weights (the transpose of the velocity map), so
+// the power on the segment equals the power on the nodes and the coupling creates no energy.
 #include <array>
 
 namespace stratum::coupling {

@@ -1,7 +1,7 @@
 #pragma once
 // The narrow views through which the coupler sees its two participants (issue 6 "coupling/";
-// spec continuum_coupling.md §4.3; preCICE's shape: the interface knows neither the DEM nor the grid,
-// only positions and velocities in, forces and stiffness out). Adapters over stratum::dem and
+// spec continuum_coupling.md §4.3; preCICE's shape: the interface knows neither the DEM nor the
+// grid, only positions and velocities in, forces and stiffness out). Adapters over stratum::dem and
 // stratum::continuum implement these; tests implement them with fake participants.
 #include "stratum/coupling/lever_rule.hpp"
 

@@ -24,9 +24,9 @@ struct BoxPackingOptions {
   std::uint64_t seed = 1;
   std::size_t expansion_steps = 1000;
   std::size_t max_contraction_steps = 20000; ///< stop the stress installation after this many
-  std::size_t relaxation_steps = 10000; ///< at most this many relaxation steps
-  double relaxation_ratio = 1e-4;       ///< stop relaxing below this unbalanced-force ratio
-  double wall_modulus = 30e9; ///< E* of the (frictionless) box walls [Pa]
+  std::size_t relaxation_steps = 10000;      ///< at most this many relaxation steps
+  double relaxation_ratio = 1e-4;            ///< stop relaxing below this unbalanced-force ratio
+  double wall_modulus = 30e9;                ///< E* of the (frictionless) box walls [Pa]
 };
 
 struct BoxPacking {

@@ -1,20 +1,23 @@
 #pragma once
-// What every contact model's per-contact force update sees and returns (spec dem.md §2.2, §3.4, §4.4).
-// A model is a plain type: parameters + per-contact state (SoA inside its batch) + an inlinable
-// update over its whole batch. The batch loop gathers a PairKinematics for each contact, calls the
-// model's update, and stores the ContactForce; a separate pass adds forces to particles in a fixed
-// order (determinism for any thread count).
+// What every contact model's per-contact force update sees and returns (spec dem.md §2.2, §3.4,
+// §4.4). A model is a plain type: parameters + per-contact state (SoA inside its batch) + an
+// inlinable update over its whole batch. The batch loop gathers a PairKinematics for each contact,
+// calls the model's update, and stores the ContactForce; a separate pass adds forces to particles
+// in a fixed order (determinism for any thread count).
 //
-// Conventions (spec dem.md, "Sign conventions"): piece 1 is the particle with the smaller stable id,
-// n = (x2 - x1)/|x2 - x1|, t = (-n_y, n_x); normal force positive in compression; the force stored is
-// the force that 1 exerts on 2 (the force on 1 is its negative); moments include the lever-arm terms.
+// Conventions (spec dem.md, "Sign conventions"): piece 1 is the particle with the smaller stable
+// id, n = (x2 - x1)/|x2 - x1|, t = (-n_y, n_x); normal force positive in compression; the force
+// stored is the force that 1 exerts on 2 (the force on 1 is its negative); moments include the
+// lever-arm terms.
 #include <cmath>
 
 namespace stratum::dem {
 
-/// State of the two particles of one contact at the force time (positions x(t), velocities v(t-dt/2)).
+/// State of the two particles of one contact at the force time (positions x(t), velocities
+/// v(t-dt/2)).
 struct PairKinematics {
-  double x1, y1, vx1, vy1, w1, r1; ///< particle 1: centre [m], velocity [m/s], spin [rad/s], radius [m]
+  double x1, y1, vx1, vy1, w1,
+      r1; ///< particle 1: centre [m], velocity [m/s], spin [rad/s], radius [m]
   double x2, y2, vx2, vy2, w2, r2; ///< particle 2
 };
 
