@@ -1,6 +1,9 @@
 #include "scenario.hpp"
 
 #include "atomic_file.hpp"
+#include "progress.hpp"
+
+#include <cstdio>
 
 #include <sstream>
 
@@ -48,6 +51,15 @@ const Scenario& scenario_for(Case& c) {
     c.fail("kind", "unknown scenario kind");
   }
   return *s;
+}
+
+int report_interrupted(const RunOptions& options) {
+  std::fprintf(stderr,
+               "stratum: interrupted by signal %d; the run is incomplete, so %s holds no "
+               "summary.json (restart from a checkpoint is not implemented yet: run the case "
+               "again)\n",
+               interrupt_signal(), options.out_dir.string().c_str());
+  return 130;
 }
 
 void prepare_output_dir(const Case& c, const RunOptions& options) {

@@ -43,6 +43,11 @@ const Scenario* find_scenario(const std::string& kind);
 /// Reads `kind` from the case and returns its scenario; throws CaseError for an unknown kind.
 const Scenario& scenario_for(Case& c);
 
+/// After SIGINT/SIGTERM: says on stderr that the run stopped early and that no summary.json was
+/// written (an incomplete run must not look like a result), and returns the exit code 130.
+/// Checkpoint/restart of a run is not implemented yet (issue 7).
+int report_interrupted(const RunOptions& options);
+
 /// Creates options.out_dir (and parents) and writes the resolved case into it as
 /// resolved_case.toml. Call only after Case::finish() succeeded.
 void prepare_output_dir(const Case& c, const RunOptions& options);

@@ -455,6 +455,9 @@ int run(Case& c, const RunOptions& options) {
   prepare_output_dir(c, options);
   install_interrupt_handlers();
   const BrazilianResults r = run_brazilian(in, options.out_dir, options.quiet);
+  if (interrupt_requested()) {
+    return report_interrupted(options);
+  }
   write_brazilian_summary(options.out_dir / "summary.json", in, r);
   std::printf("Brazilian test, rock %s, D = %.1f mm, %zu seed(s)\n", in.rock.name.c_str(),
               in.genesis.diameter * 1e3, in.seeds.size());

@@ -212,6 +212,10 @@ std::vector<BrazilianResults> run_points(const std::vector<Point>& pts, const Ru
     std::filesystem::create_directories(dir);
     write_file_atomically(dir / "resolved_case.toml", pts[i].resolved);
     out.push_back(run_brazilian(pts[i].inputs, dir, options.quiet));
+    if (interrupt_requested()) {
+      out.pop_back(); // an interrupted point is incomplete: no summary for it
+      break;
+    }
     write_brazilian_summary(dir / "summary.json", pts[i].inputs, out.back());
   }
   return out;
@@ -222,6 +226,9 @@ int run_sweep(Case& c, const RunOptions& options) {
   prepare_output_dir(c, options);
   install_interrupt_handlers();
   const auto r = run_points(pts, options);
+  if (interrupt_requested()) {
+    return report_interrupted(options);
+  }
   JsonWriter j;
   j.begin_object().field("kind", "sweep").field("rock", pts.front().inputs.rock.name);
   std::vector<double> deg;
@@ -305,6 +312,9 @@ int run_study(Case& c, const RunOptions& options) {
   prepare_output_dir(c, options);
   install_interrupt_handlers();
   const auto r = run_points(pts, options);
+  if (interrupt_requested()) {
+    return report_interrupted(options);
+  }
   // Reference: the slowest speed at the base size for speed rows; the base point for size rows.
   std::size_t slowest = 0;
   for (std::size_t i = 0; i < r.size(); ++i)

@@ -368,6 +368,9 @@ int run(Case& c, const RunOptions& options) {
       .field("warnings", warnings)
       .end_object();
   j.end_object();
+  if (interrupt_requested()) {
+    return report_interrupted(options);
+  }
   j.save(options.out_dir / "summary.json");
   std::printf("UCS, rock %s, %.0f x %.0f mm\n%8s %10s %10s %7s %10s\n", in.rock.name.c_str(),
               g.width * 1e3, g.height * 1e3, "beta", "E50 GPa", "Et GPa", "nu", "peak MPa");
