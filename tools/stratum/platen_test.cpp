@@ -13,6 +13,37 @@
 
 namespace stratum::driver {
 
+PlatenLoading read_platen_loading(Case& c, const PlatenLoading& defaults) {
+  PlatenLoading L = defaults;
+  L.platen_velocity = c.quantity("loading.platen_velocity", Dim::velocity, defaults.platen_velocity,
+                                 Range::positive());
+  L.ramp_travel =
+      c.quantity("loading.ramp_travel", Dim::length, defaults.ramp_travel, Range::positive());
+  L.platen_modulus =
+      c.quantity("loading.platen_modulus", Dim::stress, defaults.platen_modulus, Range::positive());
+  L.f_stop = c.quantity("loading.f_stop", Dim::dimensionless, defaults.f_stop,
+                        Range{0.0, 1.0, true, true});
+  L.max_travel =
+      c.quantity("loading.max_travel", Dim::length, defaults.max_travel, Range::positive());
+  L.filter_window =
+      static_cast<int>(c.integer("loading.filter_window", defaults.filter_window, 1, 1'000'000));
+  L.sample_interval = static_cast<int>(
+      c.integer("loading.sample_interval", defaults.sample_interval, 1, 1'000'000));
+  L.stop_confirm_steps =
+      c.integer("loading.stop_confirm_steps", 5 * L.filter_window, 1, 100'000'000);
+  L.stop_confirm_travel = c.quantity("loading.stop_confirm_travel", Dim::length,
+                                     defaults.stop_confirm_travel, Range::non_negative());
+  L.max_steps = c.integer("loading.max_steps", defaults.max_steps, 1);
+  L.track_energy = c.boolean("monitor.energy", defaults.track_energy);
+  L.balance_tolerance = c.quantity("monitor.balance_tolerance", Dim::dimensionless,
+                                   defaults.balance_tolerance, Range::positive());
+  L.ratio_tolerance = c.quantity("monitor.ratio_tolerance", Dim::dimensionless,
+                                 defaults.ratio_tolerance, Range::positive());
+  L.kinetic_tolerance = c.quantity("monitor.kinetic_tolerance", Dim::dimensionless,
+                                   defaults.kinetic_tolerance, Range::positive());
+  return L;
+}
+
 namespace {
 
 StateCapture capture(const dem::RockSimulation& sim, const dem::CrackLog& log, double force,

@@ -8,6 +8,7 @@
 // ratio, kinetic/strain energy) and turned into warnings. In-memory state captures at 0.5 F_peak
 // (pre-peak), at the peak and at the stop are kept for the VTK snapshots, because the peak is known
 // only afterwards.
+#include "case_file.hpp"
 #include "dem_vtk.hpp"
 #include "progress.hpp"
 
@@ -40,6 +41,11 @@ struct PlatenLoading {
   double ratio_tolerance = 1e-2;   ///< mean unbalanced-force ratio (spec §1.6 check 2)
   double kinetic_tolerance = 0.05; ///< kinetic/strain energy (spec §1.6 check 3: "≪")
 };
+
+/// Reads the case tables [loading] and [monitor] (the keys are the PlatenLoading fields; the
+/// Brazilian and uniaxial tests share them). `defaults` gives each key's default; the default of
+/// loading.stop_confirm_steps is 5 filter windows. platen_friction is not a case key.
+PlatenLoading read_platen_loading(Case& c, const PlatenLoading& defaults);
 
 /// One row of the load curve.
 struct LoadSample {

@@ -94,31 +94,17 @@ BrazilianInputs read_brazilian_inputs(Case& c) {
   in.seeds = c.integer_list("test.seeds", std::vector<std::int64_t>{1}, 1, 1'000'000'000);
   if (in.seeds.empty())
     c.fail("test.seeds", "needs at least one seed");
-  auto& L = in.loading;
-  L.platen_velocity = c.quantity("loading.platen_velocity", Dim::velocity, 0.05, Range::positive());
-  L.ramp_travel = c.quantity("loading.ramp_travel", Dim::length, 2e-6, Range::positive());
-  L.platen_modulus = c.quantity("loading.platen_modulus", Dim::stress,
-                                in.rock.particle_contact.effective_modulus, Range::positive());
-  L.f_stop = c.quantity("loading.f_stop", Dim::dimensionless, 0.7, Range{0.0, 1.0, true, true});
-  L.max_travel =
-      c.quantity("loading.max_travel", Dim::length, 0.02 * g.diameter, Range::positive());
-  L.filter_window = static_cast<int>(c.integer("loading.filter_window", 200, 1, 1'000'000));
-  L.sample_interval = static_cast<int>(c.integer("loading.sample_interval", 20, 1, 1'000'000));
-  L.stop_confirm_steps =
-      c.integer("loading.stop_confirm_steps", 5 * L.filter_window, 1, 100'000'000);
+  PlatenLoading loading_defaults;
+  loading_defaults.ramp_travel = 2e-6;
+  loading_defaults.platen_modulus = in.rock.particle_contact.effective_modulus;
+  loading_defaults.f_stop = 0.7;
+  loading_defaults.max_travel = 0.02 * g.diameter;
   // 0.05 % of D (12.5 um for 25 mm): a grain slipping under a platen at beta = 0 (a joint plane
   // through the load point) drops the force below f_stop for a few um of travel before the platen
   // reaches the next grains (measured on the 25 mm basic disc).
-  L.stop_confirm_travel = c.quantity("loading.stop_confirm_travel", Dim::length, 5e-4 * g.diameter,
-                                     Range::non_negative());
-  L.max_steps = c.integer("loading.max_steps", 3'000'000, 1);
-  L.track_energy = c.boolean("monitor.energy", true);
-  L.balance_tolerance =
-      c.quantity("monitor.balance_tolerance", Dim::dimensionless, 0.02, Range::positive());
-  L.ratio_tolerance =
-      c.quantity("monitor.ratio_tolerance", Dim::dimensionless, 1e-2, Range::positive());
-  L.kinetic_tolerance =
-      c.quantity("monitor.kinetic_tolerance", Dim::dimensionless, 0.05, Range::positive());
+  loading_defaults.stop_confirm_travel = 5e-4 * g.diameter;
+  loading_defaults.max_steps = 3'000'000;
+  in.loading = read_platen_loading(c, loading_defaults);
   const double mean_r = 0.5 * g.min_radius * (1.0 + g.radius_ratio);
   in.stress_radius =
       c.quantity("monitor.stress_radius", Dim::length, 5.0 * mean_r, Range::positive());

@@ -93,28 +93,15 @@ UcsInputs read_inputs(Case& c) {
   in.seeds = c.integer_list("test.seeds", std::vector<std::int64_t>{1}, 1, 1'000'000'000);
   if (in.seeds.empty())
     c.fail("test.seeds", "needs at least one seed");
-  auto& L = in.loading;
-  L.platen_velocity = c.quantity("loading.platen_velocity", Dim::velocity, 0.05, Range::positive());
-  L.ramp_travel = c.quantity("loading.ramp_travel", Dim::length, 5e-6, Range::positive());
-  L.platen_modulus = c.quantity("loading.platen_modulus", Dim::stress,
-                                in.rock.particle_contact.effective_modulus, Range::positive());
-  L.platen_friction = 0.0; // spec §8: frictionless platens
-  L.f_stop = c.quantity("loading.f_stop", Dim::dimensionless, 0.8, Range{0.0, 1.0, true, true});
-  L.max_travel = c.quantity("loading.max_travel", Dim::length, 0.01 * g.height, Range::positive());
-  L.filter_window = static_cast<int>(c.integer("loading.filter_window", 200, 1, 1'000'000));
-  L.sample_interval = static_cast<int>(c.integer("loading.sample_interval", 20, 1, 1'000'000));
-  L.stop_confirm_steps =
-      c.integer("loading.stop_confirm_steps", 5 * L.filter_window, 1, 100'000'000);
-  L.stop_confirm_travel = c.quantity("loading.stop_confirm_travel", Dim::length, 2.5e-4 * g.height,
-                                     Range::non_negative());
-  L.max_steps = c.integer("loading.max_steps", 3'000'000, 1);
-  L.track_energy = c.boolean("monitor.energy", true);
-  L.balance_tolerance =
-      c.quantity("monitor.balance_tolerance", Dim::dimensionless, 0.02, Range::positive());
-  L.ratio_tolerance =
-      c.quantity("monitor.ratio_tolerance", Dim::dimensionless, 1e-2, Range::positive());
-  L.kinetic_tolerance =
-      c.quantity("monitor.kinetic_tolerance", Dim::dimensionless, 0.05, Range::positive());
+  PlatenLoading loading_defaults;
+  loading_defaults.ramp_travel = 5e-6;
+  loading_defaults.platen_modulus = in.rock.particle_contact.effective_modulus;
+  loading_defaults.platen_friction = 0.0; // spec §8: frictionless platens
+  loading_defaults.f_stop = 0.8;
+  loading_defaults.max_travel = 0.01 * g.height;
+  loading_defaults.stop_confirm_travel = 2.5e-4 * g.height;
+  loading_defaults.max_steps = 3'000'000;
+  in.loading = read_platen_loading(c, loading_defaults);
   in.vtk = c.boolean("output.vtk", true);
   c.finish();
   try {
