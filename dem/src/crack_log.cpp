@@ -59,4 +59,23 @@ void record_breaks(CrackLog& log, const std::vector<BondBreak>& breaks, const Co
   }
 }
 
+void combine_block_results(std::size_t n_blocks, const std::vector<double>& sums,
+                           const std::vector<std::uint8_t>& erase,
+                           const std::vector<std::vector<BondBreak>>& breaks, BatchEnergy& energy,
+                           ContactPairs& pairs, std::vector<BondBreak>& all_breaks, CrackLog* log,
+                           const UpdateContext& ctx) {
+  energy.strain = 0.0;
+  energy.friction = 0.0;
+  all_breaks.clear();
+  for (std::size_t blk = 0; blk < n_blocks; ++blk) {
+    energy.strain += sums[2 * blk];
+    energy.friction += sums[2 * blk + 1];
+    pairs.any_erase = pairs.any_erase || erase[blk] != 0;
+    all_breaks.insert(all_breaks.end(), breaks[blk].begin(), breaks[blk].end());
+  }
+  if (log != nullptr) {
+    record_breaks(*log, all_breaks, pairs, ctx);
+  }
+}
+
 } // namespace stratum::dem

@@ -185,18 +185,8 @@ void FlatJointBatch::update(const ParticleStore& p, double dt, const UpdateConte
     block_sums_[2 * blk] = strain;
     block_sums_[2 * blk + 1] = dissipated;
   }
-  energy.strain = 0.0;
-  energy.friction = 0.0;
-  last_breaks_.clear();
-  for (std::size_t blk = 0; blk < n_blocks; ++blk) {
-    energy.strain += block_sums_[2 * blk];
-    energy.friction += block_sums_[2 * blk + 1];
-    pairs.any_erase = pairs.any_erase || block_erase_[blk] != 0;
-    last_breaks_.insert(last_breaks_.end(), block_breaks_[blk].begin(), block_breaks_[blk].end());
-  }
-  if (crack_log != nullptr) {
-    record_breaks(*crack_log, last_breaks_, pairs, ctx);
-  }
+  combine_block_results(n_blocks, block_sums_, block_erase_, block_breaks_, energy, pairs,
+                        last_breaks_, crack_log, ctx);
 }
 
 void FlatJointBatch::stiffness(const ParticleStore&, StiffnessSpan out) const {

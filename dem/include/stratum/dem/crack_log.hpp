@@ -85,4 +85,14 @@ private:
 void record_breaks(CrackLog& log, const std::vector<BondBreak>& breaks, const ContactPairs& pairs,
                    const UpdateContext& ctx);
 
+/// The end of a bonded batch's blocked update (flat and smooth joints): adds the per-block results
+/// in block order, so that totals and break order do not depend on the thread count. `sums` holds
+/// (strain, dissipated) per block; sets energy, pairs.any_erase and `all_breaks`, and records the
+/// breaks in `log` when it is not null.
+void combine_block_results(std::size_t n_blocks, const std::vector<double>& sums,
+                           const std::vector<std::uint8_t>& erase,
+                           const std::vector<std::vector<BondBreak>>& breaks, BatchEnergy& energy,
+                           ContactPairs& pairs, std::vector<BondBreak>& all_breaks, CrackLog* log,
+                           const UpdateContext& ctx);
+
 } // namespace stratum::dem
