@@ -27,6 +27,22 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(CHOLMOD REQUIRED)
 find_package(Threads REQUIRED)
 
+# MPI (issue 10): `mpirun -np N stratum run CASE.toml` spreads the specimens of a run over N ranks.
+# Optional, on by default when an MPI is found (Debian: libopenmpi-dev, tools/install_deps.sh). Only
+# the C API, and only the driver links it; it brings no HDF5 with it (the driver keeps the serial
+# HDF5, tools/stratum/CMakeLists.txt).
+if(NOT DEFINED STRATUM_WITH_MPI OR STRATUM_WITH_MPI)
+  set(MPI_CXX_SKIP_MPICXX ON) # the C API from C++: no deprecated C++ bindings, no libmpi_cxx
+  find_package(MPI COMPONENTS CXX)
+endif()
+option(STRATUM_WITH_MPI "Spread the specimens of a run over MPI ranks (mpirun -np N stratum run)"
+       ${MPI_CXX_FOUND})
+if(STRATUM_WITH_MPI AND NOT MPI_CXX_FOUND)
+  message(FATAL_ERROR "STRATUM_WITH_MPI=ON but no MPI C library was found: install libopenmpi-dev "
+                      "(tools/install_deps.sh) or configure with -DSTRATUM_WITH_MPI=OFF")
+endif()
+message(STATUS "Stratum: MPI specimen scheduling ${STRATUM_WITH_MPI}")
+
 add_subdirectory(dem)
 add_subdirectory(continuum)
 add_subdirectory(coupling)

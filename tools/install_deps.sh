@@ -9,6 +9,7 @@ packages=(
   libvtk9-dev
   doctest-dev libtomlplusplus-dev libcli11-dev
   libomp-dev
+  libopenmpi-dev openmpi-bin
   python3-matplotlib python3-numpy
 )
 missing=()

@@ -349,34 +349,45 @@ void SimulationCore::layout_(const std::vector<ContactPairs*>& views) {
   n_total_contacts_ = total;
   cf_.assign(4 * total, 0.0);
 
-  // CSR gather lists; entries per particle are in increasing global contact order (fixed order).
+  // CSR gather lists. A particle's entries are split: first those where it is piece 1 (it
+  // receives -F and m1), then those where it is piece 2 (+F, m2), each part in increasing global
+  // contact order (a fixed order). The split lets the gather add without a sign per entry.
   const std::size_t n = particles_.size();
+  std::vector<std::uint32_t> n_side1(n, 0);
   gather_start_.assign(n + 1, 0);
   for (const ContactPairs* v : views)
     for (std::size_t c = 0; c < v->size(); ++c)
-      ++gather_start_[v->i1[c] + 1], ++gather_start_[v->i2[c] + 1];
+      ++gather_start_[v->i1[c] + 1], ++gather_start_[v->i2[c] + 1], ++n_side1[v->i1[c]];
   for (std::size_t k = 0; k < wall_.i.size(); ++k)
     ++gather_start_[wall_.i[k] + 1];
   for (std::size_t i = 1; i <= n; ++i)
     gather_start_[i] += gather_start_[i - 1];
+  gather_mid_.resize(n);
+  for (std::size_t i = 0; i < n; ++i)
+    gather_mid_[i] = gather_start_[i] + n_side1[i];
   gather_entry_.resize(gather_start_[n]);
-  std::vector<std::uint32_t> fill(gather_start_.begin(), gather_start_.end() - 1);
+  std::vector<std::uint32_t> fill1(gather_start_.begin(), gather_start_.end() - 1);
+  std::vector<std::uint32_t> fill2(gather_mid_);
   for (std::size_t b = 0; b < views.size(); ++b) {
     const ContactPairs* v = views[b];
     for (std::size_t c = 0; c < v->size(); ++c) {
       const auto g = std::uint32_t(offsets_[b] + c);
-      gather_entry_[fill[v->i1[c]]++] = 2 * g;
-      gather_entry_[fill[v->i2[c]]++] = 2 * g + 1;
+      gather_entry_[fill1[v->i1[c]]++] = 2 * g;
+      gather_entry_[fill2[v->i2[c]]++] = 2 * g + 1;
     }
   }
+  // A wall contact's force is stored as the force on the particle, i.e. the particle is piece 2.
   for (std::size_t k = 0; k < wall_.i.size(); ++k)
-    gather_entry_[fill[wall_.i[k]]++] = 2 * std::uint32_t(n_pair_contacts_ + k) + 1;
+    gather_entry_[fill2[wall_.i[k]]++] = 2 * std::uint32_t(n_pair_contacts_ + k) + 1;
   layout_dirty_ = false;
 }
 
 void SimulationCore::update_timestep_() {
   timestep_due_ = false;
   last_timestep_update_ = step_;
+  timestep_settings_ = {settings_.timestep, settings_.density_scaling_timestep,
+                        settings_.safety_factor};
+  timestep_settings_valid_ = true;
   if (settings_.timestep > 0.0 && settings_.density_scaling_timestep == 0.0) {
     dt_ = settings_.timestep;
     return;
@@ -463,7 +474,8 @@ void SimulationCore::update_timestep_() {
     dt_ = settings_.timestep;
 }
 
-void SimulationCore::compute_wall_forces_(const UpdateContext& ctx, BatchEnergy& energy) {
+void SimulationCore::compute_wall_forces_(const UpdateContext& ctx, BatchEnergy& energy,
+                                          double dt) {
   (void)ctx;
   const ParticleStore& p = particles_;
   for (std::size_t w = 0; w < walls_.size(); ++w) {
@@ -510,7 +522,7 @@ void SimulationCore::compute_wall_forces_(const UpdateContext& ctx, BatchEnergy&
     const double kn = wall.contact.wall_normal_stiffness();
     double strain = 0.0, friction = 0.0;
     const double ks = kn / wall.contact.stiffness_ratio;
-    const ContactForce f = linear_contact_force(kin, kn, ks, 1.0 / ks, wall.contact.friction, dt_,
+    const ContactForce f = linear_contact_force(kin, kn, ks, 1.0 / ks, wall.contact.friction, dt,
                                                 wall_.shear_force[k], true, strain, friction);
     cf[0] = f.fx, cf[1] = f.fy, cf[3] = f.m2;
     wall_.px[k] = qx, wall_.py[k] = qy;
@@ -522,6 +534,8 @@ void SimulationCore::compute_wall_forces_(const UpdateContext& ctx, BatchEnergy&
     ++wall.n_contacts;
     // Work of the wall on the particle over this step: the power the virtual disk gives to the
     // contact, F (on the particle) . v_1 - M_1 omega (= F . v_wall for a wall that does not spin).
+    // (Power of the force of time t over the step it drives: the step's dt_, as in the kinetic
+    // energy of integrate_ and the coupler's P dt; the increment above used the last step's dt.)
     const double work = (f.fx * v1x + f.fy * v1y - f.m1 * om) * dt_;
     wall.work += work;
     energy_.boundary += work;
@@ -532,25 +546,43 @@ void SimulationCore::compute_wall_forces_(const UpdateContext& ctx, BatchEnergy&
   energy.friction += friction_sum;
 }
 
+namespace {
+/// Sum of particle i's contact forces and moments in the fixed gather order (layout_): entries
+/// [start[i], mid[i]) have i as piece 1 (-F, m1), [mid[i], start[i+1]) as piece 2 (+F, m2); an
+/// entry is 2 g + side for global contact g, whose values are cf[4g .. 4g+3] = fx, fy, m1, m2.
+inline void gather_particle(const std::uint32_t* __restrict start,
+                            const std::uint32_t* __restrict mid,
+                            const std::uint32_t* __restrict entry, const double* __restrict cf,
+                            std::size_t i, double& sx, double& sy, double& sm) {
+  double ax = 0.0, ay = 0.0, am = 0.0;
+  for (std::uint32_t e = start[i]; e < mid[i]; ++e) {
+    const double* f = cf + 2 * std::size_t(entry[e]); // 4g
+    ax -= f[0];
+    ay -= f[1];
+    am += f[2];
+  }
+  for (std::uint32_t e = mid[i]; e < start[i + 1]; ++e) {
+    const double* f = cf + 2 * std::size_t(entry[e] - 1u); // 4g
+    ax += f[0];
+    ay += f[1];
+    am += f[3];
+  }
+  sx = ax, sy = ay, sm = am;
+}
+} // namespace
+
 void SimulationCore::gather_() {
   ParticleStore& p = particles_;
   const std::size_t n = p.size();
   const double gx = settings_.gravity_x, gy = settings_.gravity_y;
   const std::uint32_t* start = gather_start_.data();
+  const std::uint32_t* mid = gather_mid_.data();
   const std::uint32_t* entry = gather_entry_.data();
   const double* cf = cf_.data();
 #pragma omp parallel for num_threads(settings_.n_threads) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     double sx = 0.0, sy = 0.0, sm = 0.0;
-    for (std::uint32_t e = start[i]; e < start[i + 1]; ++e) {
-      // Branch-free: piece 2 gets +F, piece 1 gets -F; entry 2g + side selects m1 or m2.
-      const std::uint32_t en = entry[e];
-      const double* f = cf + 2 * std::size_t(en & ~1u);
-      const double sgn = double(int(en & 1u) * 2 - 1);
-      sx += sgn * f[0];
-      sy += sgn * f[1];
-      sm += cf[2 * std::size_t(en) + 2 - (en & 1u)]; // 4g + 2 + side
-    }
+    gather_particle(start, mid, entry, cf, i, sx, sy, sm);
     p.fx[i] = sx + p.fx_applied[i] + p.mass[i] * gx;
     p.fy[i] = sy + p.fy_applied[i] + p.mass[i] * gy;
     p.moment[i] = sm + p.moment_applied[i];
@@ -574,6 +606,7 @@ void SimulationCore::integrate_(bool gather) {
   const bool track = settings_.track_energy;
   const bool gravity = gx != 0.0 || gy != 0.0;
   const std::uint32_t* start = gather_start_.data();
+  const std::uint32_t* mid = gather_mid_.data();
   const std::uint32_t* entry = gather_entry_.data();
   const double* cf = cf_.data();
   const double* xr = x_ref_.data();
@@ -605,66 +638,90 @@ void SimulationCore::integrate_(bool gather) {
   // template parameters so that each combination is its own loop without the others' work.
   auto body = [&]<bool Gather, bool Track, bool Gravity>(std::size_t begin, std::size_t end,
                                                          double* acc) {
+    // Local copies of the arrays (and constants): the OpenMP outlined function sees the outer
+    // variables through a shared struct, and the compiler reloaded them after every store
+    // (measured in the profile); restrict locals let them stay in registers.
+    double* __restrict l_px = px;
+    double* __restrict l_py = py;
+    double* __restrict l_pth = pth;
+    double* __restrict l_pvx = pvx;
+    double* __restrict l_pvy = pvy;
+    double* __restrict l_pw = pw;
+    double* __restrict l_pfx = pfx;
+    double* __restrict l_pfy = pfy;
+    double* __restrict l_pm = pm;
+    const double* __restrict l_fax_ = fax_;
+    const double* __restrict l_fay_ = fay_;
+    const double* __restrict l_ma_ = ma_;
+    const double* __restrict l_mass = mass;
+    const double* __restrict l_inv_m = inv_m;
+    const double* __restrict l_inv_i = inv_i;
+    const double* __restrict l_in_m = in_m;
+    const double* __restrict l_in_i = in_i;
+    const double* __restrict l_rad = rad;
+    const std::uint8_t* __restrict l_fixed = fixed;
+    const std::uint32_t* __restrict l_pid = pid;
+    const std::uint32_t* __restrict l_start = start;
+    const std::uint32_t* __restrict l_mid = mid;
+    const std::uint32_t* __restrict l_entry = entry;
+    const double* __restrict l_cf = cf;
+    const double* __restrict l_xr = xr;
+    const double* __restrict l_yr = yr;
+    const double l_dt = dt, l_alpha = alpha, l_gx = gx, l_gy = gy, l_max_move = max_move;
     // Local sums (see LinearBatch::update): acc is written once at the end.
     double kin = 0.0, damp = 0.0, work = 0.0, bad = no_bad, disp2 = 0.0;
     for (std::size_t i = begin; i < end; ++i) {
       double fx, fy, m;
       if constexpr (Gather) {
         double sx = 0.0, sy = 0.0, sm = 0.0;
-        for (std::uint32_t e = start[i]; e < start[i + 1]; ++e) {
-          const std::uint32_t en = entry[e]; // see gather_()
-          const double* f = cf + 2 * std::size_t(en & ~1u);
-          const double sgn = double(int(en & 1u) * 2 - 1);
-          sx += sgn * f[0];
-          sy += sgn * f[1];
-          sm += cf[2 * std::size_t(en) + 2 - (en & 1u)];
-        }
-        const double m_g = Gravity ? mass[i] : 0.0; // gravity acts on the real mass (§1.5)
-        fx = sx + fax_[i] + m_g * gx;
-        fy = sy + fay_[i] + m_g * gy;
-        m = sm + ma_[i];
-        pfx[i] = fx, pfy[i] = fy, pm[i] = m;
+        gather_particle(l_start, l_mid, l_entry, l_cf, i, sx, sy, sm);
+        const double m_g = Gravity ? l_mass[i] : 0.0; // gravity acts on the real mass (§1.5)
+        fx = sx + l_fax_[i] + m_g * l_gx;
+        fy = sy + l_fay_[i] + m_g * l_gy;
+        m = sm + l_ma_[i];
+        l_pfx[i] = fx, l_pfy[i] = fy, l_pm[i] = m;
       } else {
-        fx = pfx[i], fy = pfy[i], m = pm[i];
+        fx = l_pfx[i], fy = l_pfy[i], m = l_pm[i];
       }
-      const double vx0 = pvx[i], vy0 = pvy[i], w0 = pw[i];
+      const double vx0 = l_pvx[i], vy0 = l_pvy[i], w0 = l_pw[i];
       double vx1 = vx0, vy1 = vy0, w1 = w0;
-      if (!fixed[i]) {
-        const double ax = fx * inv_m[i], ay = fy * inv_m[i], aw = m * inv_i[i];
+      if (!l_fixed[i]) {
+        const double ax = fx * l_inv_m[i], ay = fy * l_inv_m[i], aw = m * l_inv_i[i];
         // PFC local damping, YADE form (§1.3): a_i *= 1 - alpha sign(F_i (v_i + dt a_i / 2)).
-        const double dax = -alpha * sign(fx * (vx0 + 0.5 * dt * ax)) * ax;
-        const double day = -alpha * sign(fy * (vy0 + 0.5 * dt * ay)) * ay;
-        const double daw = -alpha * sign(m * (w0 + 0.5 * dt * aw)) * aw;
-        vx1 = vx0 + (ax + dax) * dt;
-        vy1 = vy0 + (ay + day) * dt;
-        w1 = w0 + (aw + daw) * dt;
-        pvx[i] = vx1, pvy[i] = vy1, pw[i] = w1;
+        const double dax = -l_alpha * sign(fx * (vx0 + 0.5 * l_dt * ax)) * ax;
+        const double day = -l_alpha * sign(fy * (vy0 + 0.5 * l_dt * ay)) * ay;
+        const double daw = -l_alpha * sign(m * (w0 + 0.5 * l_dt * aw)) * aw;
+        vx1 = vx0 + (ax + dax) * l_dt;
+        vy1 = vy0 + (ay + day) * l_dt;
+        w1 = w0 + (aw + daw) * l_dt;
+        l_pvx[i] = vx1, l_pvy[i] = vy1, l_pw[i] = w1;
         if constexpr (Track) {
-          const double mi = in_m[i], ii = in_i[i];
+          const double mi = l_in_m[i], ii = l_in_i[i];
           // Damping force m da does work over the step with the mid-step velocity (v- + v+)/2.
-          damp -= (mi * (dax * (vx0 + vx1) + day * (vy0 + vy1)) + ii * daw * (w0 + w1)) * 0.5 * dt;
+          damp -=
+              (mi * (dax * (vx0 + vx1) + day * (vy0 + vy1)) + ii * daw * (w0 + w1)) * 0.5 * l_dt;
           kin += 0.5 * (mi * (vx0 * vx1 + vy0 * vy1) + ii * w0 * w1);
-          const double m_g = Gravity ? mass[i] : 0.0;
-          const double fax = fax_[i] + m_g * gx;
-          const double fay = fay_[i] + m_g * gy;
-          const double ma = ma_[i];
+          const double m_g = Gravity ? l_mass[i] : 0.0;
+          const double fax = l_fax_[i] + m_g * l_gx;
+          const double fay = l_fay_[i] + m_g * l_gy;
+          const double ma = l_ma_[i];
           if (fax != 0.0 || fay != 0.0 || ma != 0.0) // rare: skip the flops for unloaded particles
-            work += (fax * (vx0 + vx1) + fay * (vy0 + vy1) + ma * (w0 + w1)) * 0.5 * dt;
+            work += (fax * (vx0 + vx1) + fay * (vy0 + vy1) + ma * (w0 + w1)) * 0.5 * l_dt;
         }
       } else if constexpr (Track) {
         // A prescribed-velocity particle acts like a wall: it does work -F . v dt on the others.
-        work -= ((fx - fax_[i]) * vx0 + (fy - fay_[i]) * vy0 + (m - ma_[i]) * w0) * dt;
+        work -= ((fx - l_fax_[i]) * vx0 + (fy - l_fay_[i]) * vy0 + (m - l_ma_[i]) * w0) * l_dt;
       }
-      const double xn = px[i] + vx1 * dt, yn = py[i] + vy1 * dt;
-      px[i] = xn;
-      py[i] = yn;
-      pth[i] += w1 * dt;
-      const double ddx = xn - xr[i], ddy = yn - yr[i];
+      const double xn = l_px[i] + vx1 * l_dt, yn = l_py[i] + vy1 * l_dt;
+      l_px[i] = xn;
+      l_py[i] = yn;
+      l_pth[i] += w1 * l_dt;
+      const double ddx = xn - l_xr[i], ddy = yn - l_yr[i];
       disp2 = std::max(disp2, ddx * ddx + ddy * ddy);
       // Explosion / NaN check without a square root; a NaN fails the comparison.
-      const double lim = max_move * rad[i];
-      if (!((vx1 * vx1 + vy1 * vy1) * (dt * dt) <= lim * lim) || !(std::abs(w1) < 1e300))
-        bad = std::min(bad, double(pid[i]));
+      const double lim = l_max_move * l_rad[i];
+      if (!((vx1 * vx1 + vy1 * vy1) * (l_dt * l_dt) <= lim * lim) || !(std::abs(w1) < 1e300))
+        bad = std::min(bad, double(l_pid[i]));
     }
     acc[0] = kin, acc[1] = damp, acc[2] = work, acc[3] = bad, acc[4] = disp2;
   };

@@ -7,6 +7,8 @@
 
 #include "case_file.hpp"
 
+#include <toml++/toml.h>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -208,7 +210,7 @@ TEST_CASE("--set overrides: types are inferred and errors point at the override"
   CHECK(error_of([&] {
           c.quantity("rock.smooth_joint.friction", Dim::dimensionless, {}, Range::non_negative());
         }) == "base.toml (--set rock.smooth_joint.friction=-1): rock.smooth_joint.friction = -1: "
-              "must be >= 0 1");
+              "must be >= 0");
   CHECK(c.location("seed") == "base.toml (--set seed=11)");
   CHECK(c.location("specimen.diameter") == "base.toml:5");
   CHECK(contains(c.resolved_toml(), "# --set seed=11"));
@@ -294,4 +296,48 @@ TEST_CASE("a copied case is independent") {
   CHECK_FALSE(contains(a.resolved_toml(), "[new]"));
   Case moved = std::move(b);
   CHECK(moved.has("kind"));
+}
+
+TEST_CASE("a bare number too small for its dimension is taken for a forgotten unit") {
+  Case c = Case::from_string("s = 50\nt = \"50\"\nu = \"50 Pa\"\nz = 0\nd = 2.6\nk = [1e14, 100]\n"
+                             "big = 30e9\nl = 0.05\nneg = -15\n",
+                             "units.toml");
+  // 50 written without a unit is 50 Pa: no rock stress, strength or modulus is that small.
+  CHECK(contains(error_of([&] { c.quantity("s", Dim::stress); }),
+                 "units.toml:1: s = 50: a number without a unit is in Pa, and 50 Pa is "
+                 "implausibly small (non-zero, < 1000 Pa): the unit is probably missing"));
+  CHECK(contains(error_of([&] { c.quantity("t", Dim::stress); }), "the unit is probably missing"));
+  CHECK(contains(error_of([&] { c.quantity("neg", Dim::stress); }), "-15 Pa is implausibly"));
+  CHECK(contains(error_of([&] { c.quantity("d", Dim::density); }), "2.6 kg/m3 is implausibly"));
+  CHECK(contains(error_of([&] { c.quantity_list("k", Dim::stiffness_per_area); }),
+                 "element 1: a number without a unit is in Pa/m"));
+  // A written unit means it; zero, large SI numbers and other dimensions are not suspicious.
+  CHECK(c.quantity("u", Dim::stress) == 50.0);
+  CHECK(c.quantity("z", Dim::stress) == 0.0);
+  CHECK(c.quantity("big", Dim::stress) == 30e9);
+  CHECK(c.quantity("l", Dim::length) == 0.05);
+  CHECK(c.quantity("s", Dim::dimensionless) == 50.0);
+}
+
+TEST_CASE("a syntax error quotes its line, so a truncated value still shows its key") {
+  const std::string e =
+      error_of([&] { Case::from_string("kind = \"ucs\"\n[rock]\nname = \"sla", "cut.toml"); });
+  CHECK(contains(e, "cut.toml:3:"));
+  CHECK(contains(e, "; line 3: name = \"sla"));
+  // Control bytes and invalid UTF-8 in the quoted line are escaped, valid UTF-8 is kept.
+  const std::string g =
+      error_of([&] { Case::from_string("a = 1\nb = \"x\x01\" \xff\n", "bytes.toml"); });
+  CHECK(contains(g, "bytes.toml:"));
+  CHECK_FALSE(contains(g, "\x01"));
+  CHECK_FALSE(contains(g, "\xff"));
+  const std::string u = error_of([&] { Case::from_string("r = \"1 \xc2\xb5m\" x\n", "mu.toml"); });
+  CHECK(contains(u, "line 1: r = \"1 \xc2\xb5m\" x"));
+}
+
+TEST_CASE("node() gives the value as written, with the --set overrides applied") {
+  Case c = Case::from_string("[sweep]\nvalues = [1, 2]\n", "sweep.toml", {"sweep.values=[3]"});
+  REQUIRE(c.node("sweep.values") != nullptr);
+  REQUIRE(c.node("sweep.values")->as_array() != nullptr);
+  CHECK(c.node("sweep.values")->as_array()->size() == 1);
+  CHECK(c.node("sweep.nothing") == nullptr);
 }

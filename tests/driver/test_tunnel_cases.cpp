@@ -41,6 +41,13 @@ TEST_CASE("tunnel cases at lambda = 1: damage normal to the layers; default case
     std::cout << "tunnel theta = " << theta << " deg: damage axis " << orientation
               << " deg, layer normal " << normal << " deg, difference " << diff << " deg, wall "
               << json_number(s, "wall_s") << " s\n";
+    // Issue 6 step 3: installation cracks ~0 (bonds at the in-situ stress; measured 0.1-0.3 % of
+    // the bonds, against 3.3 % with bonds at the seating stress).
+    const double bonds = json_number(s, "n_flat_joints") + json_number(s, "n_smooth_joints");
+    std::cout << "  installation cracks " << json_number(s, "install_cracks") << " of " << bonds
+              << " bonds, cracks after excavation " << json_number(s, "n_cracks_after_excavation")
+              << "\n";
+    CHECK(json_number(s, "install_cracks") < 0.01 * bonds);
     // Issue 6 item 5: within 15 deg of the layer normal.
     CHECK(diff < 15.0);
     if (theta == 45) // issue 6 performance target: < 10 min

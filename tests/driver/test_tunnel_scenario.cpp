@@ -3,6 +3,7 @@
 // coupled grid -> excavation -> final equilibrium runs and writes the summary fields of the issue,
 // the polar histogram and the VTK files; bad input gives clear errors.
 #include "scenario_test_util.hpp"
+#include "vtk_output.hpp"
 
 #include <doctest/doctest.h>
 
@@ -13,6 +14,12 @@
 using namespace scenario_test;
 
 namespace {
+double json_number(const std::string& s, const std::string& key) {
+  const auto p = s.find("\"" + key + "\"");
+  REQUIRE_MESSAGE(p != std::string::npos, key);
+  return std::stod(s.substr(s.find(':', p) + 1));
+}
+
 // A 4 m DEM region of 20-33 cm disks (~250 particles) in a 16 m grid, a 1.2 m tunnel: seconds.
 std::string small_tunnel_case(const std::string& extra) {
   return "kind = \"tunnel\"\n[rock]\nname = \"phyllite\"\n"
@@ -39,9 +46,28 @@ TEST_CASE("tunnel: a small layered scene runs from genesis to final equilibrium"
         "\"wall_displacement_m\"", "\"steps\"", "\"wall_s\"", "\"cost_s\"", "\"install_cracks\"",
         "\"dem\"", "\"grid\"", "\"coupling\""})
     CHECK_MESSAGE(s.find(key) != std::string::npos, key);
-  for (const char* f : {"damage_by_sector.csv", "particles.vtp", "contacts.vtp", "cracks.vtp",
-                        "interface.vtp", "grid.vtu"})
-    CHECK_MESSAGE(std::filesystem::exists(dir / "out" / f), f);
+  CHECK(std::filesystem::exists(dir / "out" / "damage_by_sector.csv"));
+  // VTK series: installation, coupled equilibrium, the excavation snapshots, the end; the grid and
+  // interface series start at the coupled equilibrium, one entry fewer than the DEM series.
+  std::size_t n_dem = 0;
+  for (const char* f : {"particles.pvd", "contacts.pvd", "cracks.pvd", "walls.pvd"}) {
+    const auto entries = stratum::driver::PvdSeries::read(dir / "out" / f);
+    CHECK_MESSAGE(entries.size() >= 3, f);
+    n_dem = entries.size();
+    for (const auto& e : entries)
+      CHECK_MESSAGE(std::filesystem::exists(dir / "out" / e.file), e.file);
+  }
+  for (const char* f : {"grid.pvd", "interface.pvd"}) {
+    const auto entries = stratum::driver::PvdSeries::read(dir / "out" / f);
+    CHECK_MESSAGE(entries.size() + 1 == n_dem, f);
+    for (const auto& e : entries)
+      CHECK_MESSAGE(std::filesystem::exists(dir / "out" / e.file), e.file);
+  }
+  // Installation cracks (issue 6 step 3, "must be ~0"): bonds installed at the in-situ stress.
+  // Measured 5 of 487 bonds here (1 %: the walls touch a large share of this small scene), 0.3 %
+  // in the default case; bonding at the seating stress broke 3.3 % of the default case's bonds.
+  const double bonds = json_number(s, "n_flat_joints") + json_number(s, "n_smooth_joints");
+  CHECK(json_number(s, "install_cracks") < 0.02 * bonds);
   // 36 sectors of 10 deg plus the header lines.
   const std::string csv = read_text(dir / "out" / "damage_by_sector.csv");
   CHECK(std::count(csv.begin(), csv.end(), '\n') == 38);

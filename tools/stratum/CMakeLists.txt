@@ -17,6 +17,12 @@ target_link_libraries(stratum_driver PUBLIC stratum::dem stratum::continuum stra
                       PkgConfig::HDF5_SERIAL ${VTK_LIBRARIES} tomlplusplus::tomlplusplus
                       PRIVATE stratum_warnings)
 target_link_libraries(stratum_driver PUBLIC CLI11::CLI11)
+# MPI only in mpi_context.cpp (the one file that includes <mpi.h>); PRIVATE keeps its include path
+# away from the other sources, and the static library still passes the link on.
+if(STRATUM_WITH_MPI)
+  target_link_libraries(stratum_driver PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(stratum_driver PRIVATE STRATUM_WITH_MPI=1)
+endif()
 
 add_executable(stratum main.cpp)
 target_link_libraries(stratum PRIVATE stratum_driver stratum_warnings)

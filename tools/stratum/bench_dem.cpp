@@ -4,6 +4,18 @@
 // JSON object on its last line. Compare with the LAMMPS reference measured back to back:
 //     stratum bench dem --particles 10000 --threads 1 --steps 2000
 //     bash ../shared/bench/run_lammps_reference.sh 2000
+// With --data FILE the packing is read from a LAMMPS data file (atom_style sphere: id type diameter
+// density x y z ...), e.g. the peer's own ../shared/bench/packing_10000.data, so that both codes
+// time the same disks and (nearly) the same contacts. That packing is periodic; here its box edges
+// become four frictionless walls (no periodic images), which replaces the ~1 % of contacts across
+// the box edges by wall contacts. The disks that cross an edge overlap its wall at first and are
+// pushed back in; give the packing a long --warmup (e.g. 5000 steps) to come to rest again. The
+// peer's contacts have k_n = 1e9 N/m and k_t = k_n / 2; the same stiffness here (k_n = 2 E*
+// min(R)/(R1 + R2), mean 1e9 N/m for these radii at E* = 1.1 GPa) keeps the packing at rest as it
+// is in LAMMPS, so that both codes do the same work per step:
+//     stratum bench dem --data ../shared/bench/packing_10000.data --modulus 1.1e9
+//                       --stiffness-ratio 2 --timestep 5e-8 --skin 5e-5 --steps 4000
+// (one command line; the peer's dt and neighbour skin too).
 #include "bench_command.hpp"
 #include "bench_dem_flat_joint.hpp"
 
@@ -34,7 +46,63 @@ struct BenchDemOptions {
   int repeats = 1;
   double pressure = 7e6;
   double skin = 0.0;
+  double timestep = 0.0;        ///< fixed dt [s]; 0 = automatic
+  double modulus = 30e9;        ///< E* of the grain contacts [Pa]
+  double stiffness_ratio = 2.5; ///< kappa* of the grain contacts [-]
+  std::string data;             ///< LAMMPS data file of the packing ("" = build a box packing)
 };
+
+// Reads the disks of a LAMMPS data file (atom_style sphere) into an empty simulation and closes
+// its x-y box with four walls of the grain contact modulus and no friction. Returns the box side.
+double read_lammps_packing(dem::LinearSimulation& sim, const std::string& file, double density) {
+  std::ifstream in(file);
+  if (!in)
+    throw std::invalid_argument("bench dem --data " + file + ": cannot open the file");
+  std::string line;
+  double xlo = 0, xhi = 0, ylo = 0, yhi = 0;
+  bool have_x = false, have_y = false, atoms = false;
+  std::size_t n_declared = 0, n_read = 0;
+  while (std::getline(in, line)) {
+    std::istringstream is(line);
+    if (line.find("xlo xhi") != std::string::npos)
+      have_x = bool(is >> xlo >> xhi);
+    else if (line.find("ylo yhi") != std::string::npos)
+      have_y = bool(is >> ylo >> yhi);
+    else if (line.find(" atoms") != std::string::npos && n_declared == 0)
+      is >> n_declared;
+    else if (line.rfind("Atoms", 0) == 0) {
+      atoms = true;
+      break;
+    }
+  }
+  if (!have_x || !have_y || !atoms || n_declared == 0)
+    throw std::invalid_argument("bench dem --data " + file +
+                                ": not a LAMMPS data file with a box and an Atoms section");
+  while (std::getline(in, line)) {
+    if (line.find_first_not_of(" \t\r") == std::string::npos) {
+      if (sim.particles().size() > 0)
+        break; // the blank line after the Atoms section
+      continue;
+    }
+    std::istringstream is(line);
+    long id = 0, type = 0;
+    double d = 0, rho = 0, x = 0, y = 0;
+    if (!(is >> id >> type >> d >> rho >> x >> y) || !(d > 0.0))
+      throw std::invalid_argument("bench dem --data " + file + ": bad Atoms line '" + line + "'");
+    ++n_read;
+    sim.particles().add(x, y, 0.5 * d, density);
+  }
+  if (n_read != n_declared)
+    throw std::invalid_argument("bench dem --data " + file + ": " + std::to_string(n_read) +
+                                " atoms read, " + std::to_string(n_declared) + " declared");
+  dem::LinearModel wall = sim.linear_model();
+  wall.friction = 0.0;
+  sim.walls().add_segment("bottom", xlo, ylo, xhi, ylo, wall);
+  sim.walls().add_segment("right", xhi, ylo, xhi, yhi, wall);
+  sim.walls().add_segment("top", xhi, yhi, xlo, yhi, wall);
+  sim.walls().add_segment("left", xlo, yhi, xlo, ylo, wall);
+  return xhi - xlo;
+}
 
 // Peak resident set size of this process (VmHWM) [bytes]; 0 if /proc is unavailable.
 std::size_t peak_rss_bytes() {
@@ -80,23 +148,31 @@ int run_bench_dem(const BenchDemOptions& o) {
   settings.n_threads = 1;
   settings.track_energy = o.energy;
   settings.skin = o.skin;
+  settings.timestep = o.timestep;
   auto sim = std::make_unique<LinearSimulation>(settings);
-  sim->linear_model().effective_modulus = 30e9;
-  sim->linear_model().stiffness_ratio = 2.5;
+  sim->linear_model().effective_modulus = o.modulus;
+  sim->linear_model().stiffness_ratio = o.stiffness_ratio;
   sim->linear_model().friction = 0.5;
   BoxPackingOptions po;
   po.n_particles = o.particles;
   po.seed = o.seed;
   po.pressure = o.pressure;
   const auto t_pack = std::chrono::steady_clock::now();
-  const BoxPacking pack = make_box_packing(*sim, po);
+  if (!o.data.empty()) {
+    const double side = read_lammps_packing(*sim, o.data, po.density);
+    std::cout << "packing: " << sim->particles().size() << " disks from " << o.data << ", "
+              << side * 1e3 << " mm box closed by 4 walls\n";
+  }
+  const BoxPacking pack = o.data.empty() ? make_box_packing(*sim, po) : BoxPacking{};
   const double pack_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_pack).count();
-  std::cout << "packing: " << o.particles << " disks in a " << pack.side * 1e3 << " mm box, "
-            << pack.n_touching << " contacts, mean pressure " << pack.mean_pressure / 1e6
-            << " MPa (" << pack.contraction_steps << " stress-installation steps), solid fraction "
-            << pack.area_fraction << ", unbalanced force ratio " << pack.unbalanced_force_ratio
-            << " (" << pack_s << " s)\n";
+  if (o.data.empty())
+    std::cout << "packing: " << o.particles << " disks in a " << pack.side * 1e3 << " mm box, "
+              << pack.n_touching << " contacts, mean pressure " << pack.mean_pressure / 1e6
+              << " MPa (" << pack.contraction_steps
+              << " stress-installation steps), solid fraction " << pack.area_fraction
+              << ", unbalanced force ratio " << pack.unbalanced_force_ratio << " (" << pack_s
+              << " s)\n";
   sim->settings().n_threads = o.threads;
   sim->run(o.warmup);
   const std::size_t c0 = sim->linear().n_touching(sim->particles());
@@ -118,14 +194,17 @@ int run_bench_dem(const BenchDemOptions& o) {
   const std::size_t c1 = sim->linear().n_touching(sim->particles());
   const double contacts = 0.5 * double(c0 + c1);
   const std::size_t rss = peak_rss_bytes();
-  const double per_item = double(rss) / (double(o.particles) + contacts);
-  const double per_item_net = double(rss - rss_before) / (double(o.particles) + contacts);
+  const double n_items = double(sim->particles().size()) + contacts;
+  const double per_item = double(rss) / n_items;
+  const double per_item_net = double(rss - rss_before) / n_items;
   std::cout << "timed " << o.steps << " steps on " << o.threads << " thread(s): " << wall_s
             << " s, " << sim->n_rebuilds() - rebuilds0 << " neighbour rebuilds, " << sim->n_pairs()
             << " Verlet pairs, dt = " << sim->timestep() << " s\n";
   std::ostringstream js;
   js.precision(6);
-  js << "{\"benchmark\": \"dem\", \"model\": \"" << o.model << "\", \"particles\": " << o.particles
+  const std::size_t n_particles = sim->particles().size();
+  js << "{\"benchmark\": \"dem\", \"model\": \"" << o.model << "\", \"packing\": \""
+     << (o.data.empty() ? std::string("box") : o.data) << "\", \"particles\": " << n_particles
      << ", \"contacts\": " << std::llround(contacts) << ", \"verlet_pairs\": " << sim->n_pairs()
      << ", \"steps\": " << o.steps << ", \"repeats\": " << std::max(1, o.repeats)
      << ", \"mean_wall_s\": " << wall_sum / std::max(1, o.repeats) << ", \"threads\": " << o.threads
@@ -154,6 +233,15 @@ void register_bench_dem_command(CLI::App& app) {
   sub->add_option("--seed", opts->seed, "packing seed")->capture_default_str();
   sub->add_option("--skin", opts->skin, "Verlet skin [m] (0 = 0.15 mean radius)")
       ->capture_default_str();
+  sub->add_option("--timestep", opts->timestep, "fixed timestep [s] (0 = automatic)")
+      ->capture_default_str();
+  sub->add_option("--modulus", opts->modulus, "E* of the grain contacts [Pa]")
+      ->capture_default_str();
+  sub->add_option("--stiffness-ratio", opts->stiffness_ratio, "kappa* = k_n / k_s [-]")
+      ->capture_default_str();
+  sub->add_option("--data", opts->data,
+                  "read the packing from a LAMMPS data file (atom_style sphere), e.g. "
+                  "../shared/bench/packing_10000.data; its box edges become walls");
   sub->add_option("--pressure", opts->pressure, "mean stress installed in the packing [Pa]")
       ->capture_default_str();
   sub->add_option("--repeats", opts->repeats,

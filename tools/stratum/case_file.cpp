@@ -252,7 +252,7 @@ std::string render(const toml::node& n) {
 std::string range_text(const Range& r, double factor, std::string_view unit) {
   auto b = [&](double v) {
     std::string t = format_number(v / factor);
-    if (!unit.empty())
+    if (!unit.empty() && unit != "1") // "1": a dimensionless number has no unit to show
       t += " " + std::string(unit);
     return t;
   };
@@ -266,6 +266,82 @@ std::string range_text(const Range& r, double factor, std::string_view unit) {
     return std::string(r.hi_open ? "< " : "<= ") + b(r.hi);
   return std::string("in ") + (r.lo_open ? "(" : "[") + b(r.lo) + ", " + b(r.hi) +
          (r.hi_open ? ")" : "]");
+}
+
+// The smallest non-zero magnitude in SI that is plausible for an input of this code written as a
+// bare number (no unit), or 0 when every magnitude is. A rock stress, strength, modulus or
+// stiffness below 1 kPa (resp. 1 kPa/m, 1 kN/m) and a density below 100 kg/m3 are not inputs of a
+// rock model: "tensile_strength = 50" or "density = 2.6" is a forgotten unit (MPa, g/cm3), which
+// would otherwise run silently as 50 Pa or 2.6 kg/m3. Writing the unit ("50 Pa") means it.
+double smallest_plausible_bare(Dim dim) {
+  switch (dim) {
+  case Dim::stress:
+  case Dim::stiffness_per_area:
+  case Dim::stiffness:
+  case Dim::force_per_length:
+    return 1e3;
+  case Dim::density:
+    return 100.0;
+  default:
+    return 0.0;
+  }
+}
+
+// The reason a bare number is taken for a forgotten unit, or "" when it is plausible.
+std::string missing_unit_reason(double v, Dim dim) {
+  const double lo = smallest_plausible_bare(dim);
+  if (v == 0.0 || !(std::abs(v) < lo))
+    return "";
+  return "a number without a unit is in " + std::string(si_unit(dim)) + ", and " +
+         format_number(v) + " " + std::string(si_unit(dim)) +
+         " is implausibly small (non-zero, < " + format_number(lo) + " " +
+         std::string(si_unit(dim)) +
+         "): the unit is probably missing; write it (accepted: " + accepted_units(dim) + ")";
+}
+
+// "; line 3: name = \"ba" — the line of a syntax error as written, so the message shows the key
+// even when the parser stopped inside its value (a truncated file). Control bytes are escaped, long
+// lines cut; "" when the line does not exist or is empty.
+std::string quoted_line(std::string_view text, std::size_t line) {
+  std::size_t start = 0;
+  for (std::size_t l = 1; l < line; ++l) {
+    start = text.find('\n', start);
+    if (start == std::string_view::npos)
+      return "";
+    ++start;
+  }
+  const std::size_t end = std::min(text.find('\n', start), text.size());
+  const std::string_view raw = trim(text.substr(start, end - start));
+  if (raw.empty())
+    return "";
+  // Bytes >= 0x80 are shown as they are only when the line is valid UTF-8 (µm, °), else escaped.
+  bool utf8 = true;
+  for (std::size_t i = 0; i < raw.size() && utf8;) {
+    const auto u = static_cast<unsigned char>(raw[i]);
+    const std::size_t n = u < 0x80           ? 1
+                          : (u >> 5) == 0x6  ? 2
+                          : (u >> 4) == 0xe  ? 3
+                          : (u >> 3) == 0x1e ? 4
+                                             : 0;
+    utf8 = n > 0 && i + n <= raw.size();
+    for (std::size_t k = 1; utf8 && k < n; ++k)
+      utf8 = (static_cast<unsigned char>(raw[i + k]) >> 6) == 0x2;
+    i += n;
+  }
+  std::string shown;
+  for (char ch : raw.substr(0, 80)) {
+    const auto u = static_cast<unsigned char>(ch);
+    if (u < 0x20 || u == 0x7f || (u >= 0x80 && !utf8)) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02x", u);
+      shown += buf;
+    } else {
+      shown += ch;
+    }
+  }
+  if (raw.size() > 80)
+    shown += "...";
+  return "; line " + std::to_string(line) + ": " + shown;
 }
 
 bool in_range(double v, const Range& r) {
@@ -364,6 +440,10 @@ ParsedQuantity parse_quantity_with_unit(std::string_view text, Dim dim) {
   }
   for (const auto& u : units_of(dim)) {
     if (u.name == unit) {
+      if (!std::isfinite(number * u.factor))
+        throw std::invalid_argument("'" + std::string(s) +
+                                    "' overflows a double in SI: implausibly large; check the "
+                                    "exponent and the unit");
       ParsedQuantity q;
       q.value_si = number * u.factor;
       q.factor = u.factor;
@@ -480,9 +560,9 @@ Case Case::from_string(std::string_view text, std::string name,
     c.impl_->root = toml::parse(text, std::string_view(file));
   } catch (const toml::parse_error& e) {
     const auto& src = e.source();
-    throw CaseError(file + ":" + std::to_string(src.begin.line) + ":" +
-                    std::to_string(src.begin.column) +
-                    ": TOML syntax error: " + std::string(e.description()));
+    throw CaseError(
+        file + ":" + std::to_string(src.begin.line) + ":" + std::to_string(src.begin.column) +
+        ": TOML syntax error: " + std::string(e.description()) + quoted_line(text, src.begin.line));
   }
   if (c.impl_->root.empty())
     throw CaseError(file + ":1: the case file has no keys (empty file?)");
@@ -525,6 +605,10 @@ const std::string& Case::name() const {
 
 bool Case::has(std::string_view key) const {
   return impl_->find(key) != nullptr;
+}
+
+const toml::node* Case::node(std::string_view key) const {
+  return impl_->find(key);
 }
 
 std::string Case::location(std::string_view key) const {
@@ -583,6 +667,10 @@ double Case::quantity(std::string_view key, Dim dim, std::optional<double> defau
   if (std::abs(q.value_si) > max_magnitude)
     fail(key, "magnitude " + format_number(q.value_si) + " " + std::string(si_unit(dim)) +
                   " is implausibly large (> 1e30 in SI); check the exponent and the unit");
+  if (q.unit.empty()) {
+    if (const std::string why = missing_unit_reason(q.value_si, dim); !why.empty())
+      fail(key, why);
+  }
   if (!in_range(q.value_si, range)) {
     const bool user_unit = !q.unit.empty() && q.factor != 1.0;
     fail(key, "must be " + range_text(range, user_unit ? q.factor : 1.0,
@@ -627,6 +715,10 @@ std::vector<double> Case::quantity_list(std::string_view key, Dim dim,
       fail(key, label + "must be a finite number");
     if (std::abs(v) > max_magnitude)
       fail(key, label + "magnitude is implausibly large (> 1e30 in SI)");
+    if (q.unit.empty()) {
+      if (const std::string why = missing_unit_reason(v, dim); !why.empty())
+        fail(key, label + why);
+    }
     if (!in_range(v, range)) {
       const bool user_unit = !q.unit.empty() && q.factor != 1.0;
       fail(key, label + "must be " +

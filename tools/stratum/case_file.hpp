@@ -18,7 +18,8 @@
 namespace toml {
 inline namespace v3 {
 class table;
-}
+class node;
+} // namespace v3
 } // namespace toml
 
 namespace stratum::driver {
@@ -93,6 +94,9 @@ public:
 
   const std::string& name() const;
   bool has(std::string_view key) const;
+  /// The TOML value of a key as written (file plus --set overrides), or nullptr; for readers whose
+  /// values take the units of another case's keys (the sweep lists). Marks nothing as read.
+  const toml::node* node(std::string_view key) const;
 
   /// A quantity with units, in SI, finite, within range; default used (and recorded) when absent.
   double quantity(std::string_view key, Dim dim, std::optional<double> default_value = {},

@@ -13,6 +13,7 @@ namespace stratum::driver {
 void register_run_command(CLI::App& app, std::function<int()>& action);
 void register_check_command(CLI::App& app, std::function<int()>& action);
 void register_bench_grid_command(CLI::App& app); // bench_grid.cpp: `bench grid`, `bench cholmod`
+void register_calibrate_command(CLI::App& app, std::function<int()>& action); // calibrate_command
 
 namespace {
 std::map<std::string, std::function<int()>>& actions() {
@@ -24,6 +25,7 @@ std::map<std::string, std::function<int()>>& actions() {
 void register_commands(CLI::App& app) {
   register_run_command(app, actions()["run"]);
   register_check_command(app, actions()["check"]);
+  register_calibrate_command(app, actions()["calibrate"]);
   register_bench_dem_command(app);
   register_bench_grid_command(app);
   actions()["bench"] = [&app] { return run_selected_benchmark(bench_command(app)); };

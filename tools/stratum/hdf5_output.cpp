@@ -150,10 +150,25 @@ struct Fnv1a {
   }
 };
 
+// The size of the file that holds an object [bytes] (0 when unknown). Damaged metadata can claim
+// any size; no dataset or string of ours is larger than its file (contiguous, uncompressed), so a
+// larger claim is corruption, reported before it becomes a huge allocation (issue 9).
+hsize_t file_size_of(hid_t obj) {
+  Handle f(H5Iget_file_id(obj), H5Fclose);
+  hsize_t size = 0;
+  if (f.ok() && H5Fget_filesize(f.get(), &size) < 0)
+    size = 0;
+  return size;
+}
+
 std::string read_string_from(hid_t obj, bool is_attribute, const std::string& what) {
   Handle type(is_attribute ? H5Aget_type(obj) : H5Dget_type(obj), H5Tclose);
   if (!type.ok() || H5Tget_class(type.get()) != H5T_STRING)
     throw Hdf5Error(what + " is not a string");
+  // One string: a damaged dataspace claiming several would make the read overrun the buffer.
+  Handle space(is_attribute ? H5Aget_space(obj) : H5Dget_space(obj), H5Sclose);
+  if (!space.ok() || H5Sget_simple_extent_npoints(space.get()) != 1)
+    throw Hdf5Error(what + " is not a single string (corrupt)");
   if (H5Tis_variable_str(type.get()) > 0) {
     Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
     H5Tset_size(mem.get(), H5T_VARIABLE);
@@ -167,6 +182,9 @@ std::string read_string_from(hid_t obj, bool is_attribute, const std::string& wh
     return s;
   }
   const std::size_t size = H5Tget_size(type.get());
+  if (size == 0 || size > file_size_of(obj))
+    throw Hdf5Error(what + ": a string of " + std::to_string(size) +
+                    " bytes cannot be in this file (corrupt)");
   std::string buf(size, '\0');
   herr_t st = is_attribute ? H5Aread(obj, type.get(), buf.data())
                            : H5Dread(obj, type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data());
@@ -379,6 +397,8 @@ Hdf5Reader::Hdf5Reader(const std::filesystem::path& file) : path_(file) {
   SilenceHdf5Errors quiet;
   const std::string name = file.string();
   std::error_code ec;
+  if (std::filesystem::is_directory(file, ec))
+    throw Hdf5Error(name + ": is a directory, not an HDF5 file");
   if (!std::filesystem::is_regular_file(file, ec))
     throw Hdf5Error(name + ": no such file");
   const htri_t is_h5 = H5Fis_hdf5(file.c_str());
@@ -430,8 +450,15 @@ std::unique_ptr<OpenedDataset> open_dataset(hid_t file, const std::string& path,
     throw Hdf5Error(where + ": dataset '" + path + "' has an unreadable shape (corrupt)");
   od->dims.resize(static_cast<std::size_t>(rank));
   H5Sget_simple_extent_dims(space.get(), od->dims.data(), nullptr);
-  for (auto d : od->dims)
+  Handle type(H5Dget_type(od->ds.get()), H5Tclose);
+  const hsize_t element = type.ok() ? std::max<hsize_t>(1, H5Tget_size(type.get())) : 1;
+  const hsize_t max_elements = file_size_of(od->ds.get()) / element;
+  for (auto d : od->dims) {
+    if (d > 0 && od->n > max_elements / d)
+      throw Hdf5Error(where + ": dataset '" + path +
+                      "' claims more elements than the file can hold (corrupt)");
     od->n *= static_cast<std::size_t>(d);
+  }
   return od;
 }
 

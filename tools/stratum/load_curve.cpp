@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
+#include <string>
 
 namespace stratum::driver {
 
@@ -29,6 +30,22 @@ void PeakTracker::add(double x, double force) {
     peak_ = filtered_;
     peak_at_ = x;
   }
+}
+
+void PeakTracker::restore(const State& s) {
+  if (s.ring.size() != window_ || s.next >= window_ || s.count > window_) {
+    throw std::invalid_argument("peak tracker state: window " + std::to_string(s.ring.size()) +
+                                " (position " + std::to_string(s.next) + ", count " +
+                                std::to_string(s.count) + ") does not fit the window " +
+                                std::to_string(window_));
+  }
+  ring_ = s.ring;
+  next_ = s.next;
+  count_ = s.count;
+  sum_ = s.sum;
+  filtered_ = s.filtered;
+  peak_ = s.peak;
+  peak_at_ = s.peak_at;
 }
 
 bool PeakTracker::stop_reached() const {

@@ -22,6 +22,16 @@ public:
   /// True once the filtered force has dropped to f_stop * peak after the peak was passed.
   bool stop_reached() const;
 
+  /// Everything add() changes, for checkpoints (a restored tracker continues bitwise).
+  struct State {
+    std::vector<double> ring;
+    std::size_t next = 0, count = 0;
+    double sum = 0.0, filtered = 0.0, peak = 0.0, peak_at = 0.0;
+  };
+  State state() const { return {ring_, next_, count_, sum_, filtered_, peak_, peak_at_}; }
+  /// Throws std::invalid_argument when the state does not fit this tracker's window.
+  void restore(const State& s);
+
 private:
   std::size_t window_;
   double f_stop_;

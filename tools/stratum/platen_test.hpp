@@ -9,6 +9,7 @@
 // (pre-peak), at the peak and at the stop are kept for the VTK snapshots, because the peak is known
 // only afterwards.
 #include "case_file.hpp"
+#include "checkpoint_state.hpp"
 #include "dem_vtk.hpp"
 #include "progress.hpp"
 
@@ -84,7 +85,11 @@ struct PlatenTestResult {
   double peak_force = 0.0;  ///< filtered peak [N/m]
   double peak_travel = 0.0; ///< total platen closure at the peak [m]
   std::int64_t steps = 0;
-  std::string stop_reason; ///< "f_stop", "max_travel", "max_steps", "interrupted"
+  /// "f_stop", "max_travel", "max_steps", "interrupted". With checkpoints enabled an interrupted
+  /// run has written its checkpoint and holds no results (only steps, wall_s, checkpoint_step).
+  std::string stop_reason;
+  std::int64_t checkpoint_step = -1; ///< loading step of the last checkpoint written (-1: none)
+  std::int64_t resumed_at_step = -1; ///< loading step the run continued from (-1: a fresh start)
   QuasiStaticMeasures quasi_static;
   StateCapture half_peak, at_peak, at_stop;
   ReferencePositions reference;
@@ -97,14 +102,31 @@ using SampleExtra = std::function<double(const dem::RockSimulation&)>;
 /// Adds the two platens (segments of half-length `half_width` about x = cx, touching the highest
 /// and lowest particle) and loads the specimen (see the top of this file). `stress_region` is
 /// measured at every capture. `progress` (may be null) is called every ~1000 steps with the sample.
+///
+/// Checkpoints (checkpoint_state.hpp, when `checkpoint.enabled`): at the start of a loading step,
+/// every checkpoint.interval_s wall seconds and on SIGINT/SIGTERM, the simulation, the crack log
+/// and the loop state (moving averages, samples, captures, counters) go to checkpoint.file; an
+/// interrupt then returns at once with stop_reason "interrupted". With checkpoint.restart and an
+/// existing file, `sim` (built from the same case) and `log` are replaced by the checkpoint's
+/// state and the loading continues bitwise as the uninterrupted run would have; a checkpoint of
+/// another specimen or case (unless allowed) or a damaged one throws Hdf5Error naming the file.
 PlatenTestResult run_platen_test(dem::RockSimulation& sim, dem::CrackLog& log,
                                  const PlatenLoading& loading, double cx, double half_width,
                                  const dem::StressRegion& stress_region, const SampleExtra& extra,
-                                 const std::function<void(const LoadSample&)>& progress);
+                                 const std::function<void(const LoadSample&)>& progress,
+                                 const SpecimenCheckpoint& checkpoint = {});
 
-/// Writes load_curve.csv, history.csv, cracks.csv and (with vtk) particles/contacts/cracks/walls
-/// .vtp + .pvd of the three captures into dir. `crack_length` is the crack segment length [m].
+/// What results.h5 records about the run besides the results (its /meta group).
+struct ResultsMeta {
+  std::string resolved_case; ///< the case with every default filled in
+  std::uint64_t seed = 0;    ///< the specimen's packing seed
+};
+
+/// Writes load_curve.csv, history.csv, cracks.csv, results.h5 (histories and the final state with
+/// units, docs/output.md) and (with vtk) particles/contacts/cracks/walls .vtp + .pvd of the three
+/// captures into dir. `crack_length` is the crack segment length [m].
 void write_platen_outputs(const std::filesystem::path& dir, const PlatenTestResult& r,
-                          const dem::CrackLog& log, bool vtk, double crack_length);
+                          const dem::CrackLog& log, bool vtk, double crack_length,
+                          const ResultsMeta& meta = {});
 
 } // namespace stratum::driver

@@ -2,8 +2,11 @@
 
 #include "stratum/dem/parameter_check.hpp"
 
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <numbers>
+#include <set>
 
 namespace stratum::driver {
 
@@ -58,8 +61,10 @@ RockDefinition read_rock(Case& c) {
     if (std::filesystem::exists(case_dir / lp))
       lp = case_dir / lp;
   }
-  if (!std::filesystem::exists(lp))
-    c.fail("rock.library", "rock library file \"" + lp.string() + "\" does not exist");
+  if (!std::filesystem::is_regular_file(lp))
+    c.fail("rock.library",
+           "rock library file \"" + lp.string() +
+               (std::filesystem::exists(lp) ? "\" is not a file" : "\" does not exist"));
   r.library = lp.string();
   Case lib = Case::load(lp);
   const std::vector<std::string> names = lib.keys_under("");
@@ -157,6 +162,41 @@ RockDefinition read_rock(Case& c) {
   }
   lib.finish();
   return r;
+}
+
+void check_particle_count(Case& c, const dem::GenesisParameters& g, const std::string& size_key) {
+  // As pack_specimen: n = (1 − porosity) A / (π <R²>) with R uniform in [R_min, R_max].
+  const double rmin = g.min_radius, rmax = g.max_radius();
+  const double mean_r2 =
+      rmax > rmin ? (rmax * rmax * rmax - rmin * rmin * rmin) / (3.0 * (rmax - rmin)) : rmin * rmin;
+  const double n = (1.0 - g.porosity) * g.vessel_area() / (std::numbers::pi * mean_r2);
+  if (!(n <= max_specimen_particles)) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf,
+                  "the specimen would hold about %.3g particles (R_min = %.3g m), more than the "
+                  "%.0e this 2D code is meant for: check the units of the size and the radius",
+                  n, rmin, max_specimen_particles);
+    c.fail(size_key, buf);
+  }
+}
+
+void check_distinct_specimens(Case& c, const std::vector<double>& angles,
+                              const std::vector<std::int64_t>& seeds, const std::string& angles_key,
+                              const std::string& seeds_key) {
+  std::set<long> degrees;
+  for (double b : angles) {
+    if (!degrees.insert(std::lround(b * 180.0 / std::numbers::pi)).second)
+      c.fail(angles_key, "two angles round to the same whole degree (" +
+                             std::to_string(std::lround(b * 180.0 / std::numbers::pi)) +
+                             " deg), which names one output directory beta_XX: list each once");
+  }
+  std::set<std::int64_t> distinct;
+  for (std::int64_t s : seeds) {
+    if (!distinct.insert(s).second)
+      c.fail(seeds_key, "seed " + std::to_string(s) +
+                            " is listed twice (it would run the same specimen twice into one "
+                            "output directory)");
+  }
 }
 
 } // namespace stratum::driver

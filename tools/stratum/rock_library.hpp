@@ -16,6 +16,7 @@
 #include "case_file.hpp"
 
 #include "stratum/dem/bond_installation.hpp"
+#include "stratum/dem/genesis.hpp"
 
 #include <optional>
 #include <string>
@@ -57,5 +58,23 @@ std::string default_rock_library();
 /// library's rock tables, a bad unit or an out-of-range value. Keys under [rock] that are not rock
 /// parameters are left unread, so c.finish() reports them as unknown.
 RockDefinition read_rock(Case& c);
+
+/// The most particles a specimen of this 2D code may hold (~1 kB each with its contacts: 10 GB,
+/// days of run time). Far above the finest case of the paper (R_min = 0.02 mm in a 50 mm disc:
+/// ~7e5) and far below what a size or radius in the wrong unit gives ("diameter = 50" is 50 m:
+/// ~5e10).
+inline constexpr double max_specimen_particles = 1e7;
+
+/// Rejects a packing that would hold more than max_specimen_particles (estimated as genesis sizes
+/// it: solid area / mean particle area), naming `size_key` with the estimate; genesis would
+/// otherwise exhaust memory after the output directory exists. Call after the keys are read.
+void check_particle_count(Case& c, const dem::GenesisParameters& g, const std::string& size_key);
+
+/// Rejects a list of angles of which two would share a per-specimen output directory (beta_XX:
+/// the angle rounded to whole degrees), and a list of seeds with a repeated seed: both would run
+/// the same specimen twice into one directory.
+void check_distinct_specimens(Case& c, const std::vector<double>& angles,
+                              const std::vector<std::int64_t>& seeds, const std::string& angles_key,
+                              const std::string& seeds_key);
 
 } // namespace stratum::driver

@@ -1,5 +1,7 @@
-// `stratum run CASE.toml [--out DIR] [--set key=value]... [--restart FILE] [--quiet] [--threads N]`
-// Loads the case, applies the overrides, hands it to the scenario of its `kind`.
+// `stratum run CASE.toml [--out DIR] [--set key=value]... [--restart DIR/checkpoint.h5
+//  [--allow-changed-case]] [--quiet] [--threads N]`
+// Loads the case, applies the overrides, hands it to the scenario of its `kind`. --restart takes
+// the run index that an interrupted run leaves in its output directory (checkpoint_state.hpp).
 #include "case_file.hpp"
 #include "scenario.hpp"
 
@@ -8,6 +10,7 @@
 
 #include <functional>
 #include <memory>
+#include <stdexcept>
 
 namespace stratum::driver {
 
@@ -21,9 +24,17 @@ void register_run_command(CLI::App& app, std::function<int()>& action) {
   cmd->add_option("case", opts->case_file, "case file (TOML)")->required();
   cmd->add_option("--out", *out, "output directory (default: out/<case name>)");
   cmd->add_option("--set", opts->overrides, "override a case key: key.path=value (repeatable)");
-  cmd->add_option("--restart", *restart, "continue from a checkpoint file");
+  cmd->add_option("--restart", *restart,
+                  "continue an interrupted run from its checkpoint index DIR/checkpoint.h5 "
+                  "(DIR = the run's --out directory; give the same --out): specimens with "
+                  "results are kept, specimens with a checkpoint continue bitwise, the others "
+                  "start again (brazilian, ucs)");
   cmd->add_flag("--allow-changed-case", opts->allow_changed_case,
-                "with --restart: accept a case that differs from the checkpoint's");
+                "with --restart: accept a case that differs from the checkpoint's (the state is "
+                "continued with the new case's parameters)");
+  cmd->add_flag("--resume", opts->resume,
+                "continue a run in the same --out directory: specimens whose result file "
+                "(disc_result.json, ucs_result.json) holds this case's result are not run again");
   cmd->add_flag("--quiet", opts->quiet, "no progress lines");
   cmd->add_option("--threads", opts->threads, "OpenMP threads (default: all cores)")
       ->check(CLI::NonNegativeNumber);
@@ -39,6 +50,10 @@ void register_run_command(CLI::App& app, std::function<int()>& action) {
     }
     Case c = Case::load(o.case_file, o.overrides);
     const Scenario& s = scenario_for(c);
+    if (o.restart && !s.restartable)
+      throw std::invalid_argument("--restart " + o.restart->string() + ": kind = \"" + s.kind +
+                                  "\" writes no checkpoints, so it cannot be restarted (run the "
+                                  "case again)");
     return s.run(c, o);
   };
 }

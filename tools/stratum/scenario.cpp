@@ -1,6 +1,7 @@
 #include "scenario.hpp"
 
 #include "atomic_file.hpp"
+#include "checkpoint_state.hpp"
 #include "progress.hpp"
 
 #include <cstdio>
@@ -54,11 +55,18 @@ const Scenario& scenario_for(Case& c) {
 }
 
 int report_interrupted(const RunOptions& options) {
-  std::fprintf(stderr,
-               "stratum: interrupted by signal %d; the run is incomplete, so %s holds no "
-               "summary.json (restart from a checkpoint is not implemented yet: run the case "
-               "again)\n",
-               interrupt_signal(), options.out_dir.string().c_str());
+  if (std::filesystem::exists(options.out_dir / "checkpoint.h5")) {
+    std::fprintf(stderr,
+                 "stratum: interrupted by signal %d; checkpoints written, the run is incomplete, "
+                 "so %s holds no summary.json yet. Resume with:\n  %s\n",
+                 interrupt_signal(), options.out_dir.string().c_str(),
+                 resume_command(options).c_str());
+  } else {
+    std::fprintf(stderr,
+                 "stratum: interrupted by signal %d; the run is incomplete, so %s holds no "
+                 "summary.json (this scenario writes no checkpoints: run the case again)\n",
+                 interrupt_signal(), options.out_dir.string().c_str());
+  }
   return 130;
 }
 

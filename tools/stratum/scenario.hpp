@@ -24,6 +24,7 @@ struct RunOptions {
   std::optional<std::filesystem::path> restart; ///< --restart FILE
   bool allow_changed_case = false;              ///< --allow-changed-case with --restart
   bool quiet = false;                           ///< --quiet: no progress lines
+  bool resume = false;                          ///< --resume: skip finished specimens
   int threads = 0;                              ///< --threads (0: OpenMP default)
 };
 
@@ -34,6 +35,8 @@ struct Scenario {
   std::function<void(Case&)> validate;
   /// Validates, then runs and writes its outputs into options.out_dir; returns the exit code.
   std::function<int(Case&, const RunOptions&)> run;
+  /// True when run() writes checkpoints and accepts --restart (checkpoint_state.hpp).
+  bool restartable = false;
 };
 
 /// Every scenario, in a fixed order.
@@ -44,8 +47,8 @@ const Scenario* find_scenario(const std::string& kind);
 const Scenario& scenario_for(Case& c);
 
 /// After SIGINT/SIGTERM: says on stderr that the run stopped early and that no summary.json was
-/// written (an incomplete run must not look like a result), and returns the exit code 130.
-/// Checkpoint/restart of a run is not implemented yet (issue 7).
+/// written (an incomplete run must not look like a result) and, when the run wrote checkpoints
+/// (out_dir/checkpoint.h5, checkpoint_state.hpp), the command that resumes it; returns 130.
 int report_interrupted(const RunOptions& options);
 
 /// Creates options.out_dir (and parents) and writes the resolved case into it as

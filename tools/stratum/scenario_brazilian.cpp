@@ -15,40 +15,33 @@
 #include "scenario_brazilian.hpp"
 
 #include "fracture_pattern.hpp"
+#include "json_reader.hpp"
 #include "json_writer.hpp"
 #include "load_curve.hpp"
+#include "mpi_context.hpp"
 #include "nfs_trend.hpp"
+#include "specimen_packings.hpp"
 
 #include "stratum/dem/parameter_check.hpp"
 
-#include <omp.h>
-
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <exception>
 #include <iostream>
 #include <map>
+#include <mutex>
 #include <numbers>
+#include <optional>
+#include <stdexcept>
 
 namespace stratum::driver {
 
 namespace {
 
 constexpr double kDeg = 180.0 / std::numbers::pi;
-
-// Runs f(0..n-1), on n_outer threads when n_outer > 1 (dynamic schedule: specimens differ in cost).
-template <class F> void for_specimens(std::size_t n, int n_outer, F&& f) {
-  if (n_outer <= 1) {
-    for (std::size_t k = 0; k < n; ++k)
-      f(k);
-    return;
-  }
-#pragma omp parallel for schedule(dynamic, 1) num_threads(n_outer)
-  for (std::size_t k = 0; k < n; ++k)
-    f(k);
-}
 
 std::string disc_dir_name(double beta, std::int64_t seed) {
   char buf[64];
@@ -79,6 +72,7 @@ BrazilianInputs read_brazilian_inputs(Case& c) {
     c.fail("specimen.diameter",
            "must be at least 10 R_max = " + std::to_string(10.0 * g.max_radius()) +
                " m so that the disc holds more than a few particles");
+  check_particle_count(c, g, "specimen.diameter");
   in.weak_planes = c.boolean("specimen.weak_planes", true);
   in.joint_offset = c.quantity("specimen.joint_offset", Dim::length, 0.0);
   in.max_release_steps =
@@ -94,6 +88,7 @@ BrazilianInputs read_brazilian_inputs(Case& c) {
   in.seeds = c.integer_list("test.seeds", std::vector<std::int64_t>{1}, 1, 1'000'000'000);
   if (in.seeds.empty())
     c.fail("test.seeds", "needs at least one seed");
+  check_distinct_specimens(c, in.angles, in.seeds, "test.angles", "test.seeds");
   PlatenLoading loading_defaults;
   loading_defaults.ramp_travel = 2e-6;
   loading_defaults.platen_modulus = in.rock.particle_contact.effective_modulus;
@@ -112,6 +107,7 @@ BrazilianInputs read_brazilian_inputs(Case& c) {
     c.fail("monitor.stress_radius", "must be at most D/4 (a centre measurement, spec §7.4)");
   in.vtk = c.boolean("output.vtk", true);
   in.dem_threads = static_cast<int>(c.integer("run.dem_threads", 1, 1, 256));
+  in.checkpoint_interval = read_checkpoint_interval(c);
   c.finish();
   try {
     g.validate();
@@ -121,159 +117,158 @@ BrazilianInputs read_brazilian_inputs(Case& c) {
   return in;
 }
 
-BrazilianResults run_brazilian(const BrazilianInputs& in, const std::filesystem::path& out_dir,
-                               bool quiet) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const std::size_t n_seeds = in.seeds.size(), n_angles = in.angles.size();
-  const std::size_t n_tasks = n_seeds * n_angles;
-  const int n_threads = std::max(1, omp_get_max_threads());
-  // Threads go to specimens first (one single-threaded DEM each); a lone specimen gets them all.
-  // Nested parallel regions are avoided: a team spawned inside a team every step costs more than
-  // the step. Results do not depend on either number.
-  auto outer_threads_for = [&](std::size_t n_jobs) {
-    return static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(n_threads), n_jobs));
-  };
-  // The DEM of a specimen runs on in.dem_threads threads (default 1): on a shared, loaded machine
-  // a multi-threaded step spends more time in barriers than in work (measured: genesis of a 419-
-  // particle disc 475 steps/s on 2 threads against ~4000 steps/s on 1).
-  auto dem_threads_for = [&](std::size_t n_jobs) {
-    return outer_threads_for(n_jobs) > 1 ? 1 : in.dem_threads;
-  };
-  ProgressReporter reporter = ProgressReporter::for_stderr(quiet);
-  std::exception_ptr error;
+namespace {
 
-  // 1. Genesis once per seed (spec §7.1).
-  std::vector<dem::Packing> packings(n_seeds);
-  {
-    const int dt = dem_threads_for(n_seeds);
-    for_specimens(n_seeds, outer_threads_for(n_seeds), [&](std::size_t i) {
-      try {
-        dem::GenesisParameters g = in.genesis;
-        g.seed = static_cast<std::uint64_t>(in.seeds[i]);
-        g.n_threads = dt;
-        packings[i] = dem::pack_specimen(g);
-        if (!quiet) {
-#pragma omp critical(stratum_log)
-          std::cerr << "genesis seed " << in.seeds[i] << ": " << packings[i].report.summary()
-                    << "\n";
-        }
-      } catch (...) {
-#pragma omp critical(stratum_error)
-        if (!error)
-          error = std::current_exception();
-      }
-    });
-  }
-  if (error)
-    std::rethrow_exception(error);
-
-  // 2. One disc per (angle, seed).
-  BrazilianResults res;
-  res.discs.resize(n_tasks);
-  std::size_t n_done = 0;
+// One disc: the rock specimen built on the packing of seed in.seeds[is] with the joint set at
+// β = in.angles[ia], loaded between the platens; outputs under out_dir/beta_XX/seed_N/. nullopt:
+// stopped by a signal before its results were complete.
+std::optional<DiscResult> run_disc(const BrazilianInputs& in, const dem::Packing& pk,
+                                   std::size_t ia, std::size_t is,
+                                   const std::filesystem::path& out_dir, int dt,
+                                   const std::function<void(const LoadSample&)>& progress) {
+  const double beta = in.angles[ia];
+  const std::int64_t seed = in.seeds[is];
   const double mean_r = 0.5 * in.genesis.min_radius * (1.0 + in.genesis.radius_ratio);
-  const int dt = dem_threads_for(n_tasks);
-  for_specimens(n_tasks, outer_threads_for(n_tasks), [&](std::size_t k) {
-    try {
-      const std::size_t ia = k / n_seeds, is = k % n_seeds;
-      const double beta = in.angles[ia];
-      const std::int64_t seed = in.seeds[is];
-      const dem::Packing& pk = packings[is];
-      dem::RockSpecimenParameters rp;
-      rp.particle_contact = in.rock.particle_contact;
-      rp.flat_joint = in.rock.flat_joint;
-      rp.installation = in.rock.installation;
-      // Same strength and slit draws at every angle of a seed (paired comparison, spec §11b).
-      rp.installation.strength_seed = 1'000'003ULL * static_cast<std::uint64_t>(seed) + 2;
-      rp.installation.slit_seed = 1'000'033ULL * static_cast<std::uint64_t>(seed) + 3;
-      rp.smooth_joint = in.rock.smooth_joint;
-      if (in.weak_planes) {
-        dem::JointSet js;
-        js.angle = beta;
-        js.spacing = in.rock.joint_spacing;
-        js.offset = in.joint_offset;
-        js.origin_x = in.genesis.center_x;
-        js.origin_y = in.genesis.center_y;
-        rp.joint_sets.push_back(js);
-      }
-      rp.n_threads = dt;
-      rp.max_release_steps = in.max_release_steps;
-      dem::GenesisReport rep = pk.report;
-      auto sim = dem::build_rock_specimen(pk, rp, rep);
-      dem::CrackLog log;
-      const auto region =
-          dem::StressRegion::circle(in.genesis.center_x, in.genesis.center_y, in.stress_radius);
-      auto progress = [&](const LoadSample& s) {
-#pragma omp critical(stratum_progress)
-        {
-          ProgressSample ps;
-          ps.step = s.step;
-          ps.time = s.time;
-          ps.unbalanced_ratio = s.unbalanced_ratio;
-          ps.kinetic_energy = s.kinetic;
-          ps.n_cracks = static_cast<std::int64_t>(s.n_cracks);
-          ps.fraction_done = static_cast<double>(n_done) / static_cast<double>(n_tasks);
-          reporter.update(ps);
-        }
-      };
-      const PlatenTestResult pr =
-          run_platen_test(*sim, log, in.loading, in.genesis.center_x, 0.6 * in.genesis.diameter,
-                          region, nullptr, progress);
-      DiscResult& d = res.discs[k];
-      d.beta = beta;
-      d.seed = seed;
-      d.n_particles = sim->particles().size();
-      d.peak_force = pr.peak_force;
-      d.sigma_t = brazilian_strength(pr.peak_force, in.genesis.diameter);
-      for (std::size_t m = 0; m < dem::n_crack_modes; ++m)
-        d.counts[m] = log.n_element_cracks(static_cast<dem::CrackMode>(m));
-      d.fj_fraction = log.n_events() > 0 ? log.flat_joint_fraction(true) : 0.0;
-      std::vector<CrackPoint> pts;
-      pts.reserve(log.n_events());
-      for (const auto& e : log.events())
-        pts.push_back({e.x, e.y,
-                       e.mode == dem::CrackMode::smooth_joint_tension ||
-                           e.mode == dem::CrackMode::smooth_joint_shear});
-      const FracturePattern fp = classify_fracture_pattern(pts, 2.0 * mean_r);
-      d.pattern = fp.pattern;
-      d.f_path_sj = fp.f_path_sj;
-      d.steps = pr.steps;
-      d.wall_s = pr.wall_s;
-      d.genesis_wall_s = pk.report.wall_seconds;
-      d.stop_reason = pr.stop_reason;
-      d.quasi_static = pr.quasi_static;
-      if (pr.half_peak.valid && pr.half_peak.force > 0.0) {
-        const double st = brazilian_strength(pr.half_peak.force, in.genesis.diameter);
-        const auto& s = pr.half_peak.centre_stress;
-        d.centre_sxx_over_sigma_t = -s.xx / st;
-        d.centre_syy_over_sxx = s.xx != 0.0 ? s.yy / s.xx : 0.0;
-      }
-      write_platen_outputs(out_dir / disc_dir_name(beta, seed), pr, log, in.vtk, 2.0 * mean_r);
-#pragma omp critical(stratum_log)
-      {
-        ++n_done;
-        if (!quiet) {
-          std::fprintf(stderr,
-                       "disc beta = %4.1f deg, seed %lld: sigma_t = %.3f MPa, %lld steps, %.1f s, "
-                       "stop: %s, cracks %zu, FJ %.2f, %s\n",
-                       beta * kDeg, static_cast<long long>(seed), d.sigma_t * 1e-6,
-                       static_cast<long long>(d.steps), d.wall_s, d.stop_reason.c_str(),
-                       log.n_events(), d.fj_fraction, d.pattern.c_str());
-          for (const auto& w : d.quasi_static.warnings)
-            std::fprintf(stderr, "  warning (beta = %.1f deg, seed %lld): %s\n", beta * kDeg,
-                         static_cast<long long>(seed), w.c_str());
-        }
-      }
-    } catch (...) {
-#pragma omp critical(stratum_error)
-      if (!error)
-        error = std::current_exception();
-    }
-  });
-  if (error)
-    std::rethrow_exception(error);
+  // After a signal, specimens not yet started are left for the restart (no checkpoint).
+  if (in.checkpoint.enabled && interrupt_requested())
+    return std::nullopt;
+  const SpecimenCheckpoint ck = in.checkpoint.for_specimen(disc_dir_name(beta, seed));
+  dem::RockSpecimenParameters rp;
+  rp.particle_contact = in.rock.particle_contact;
+  rp.flat_joint = in.rock.flat_joint;
+  rp.installation = in.rock.installation;
+  // Same strength and slit draws at every angle of a seed (paired comparison, spec §11b).
+  rp.installation.strength_seed = 1'000'003ULL * static_cast<std::uint64_t>(seed) + 2;
+  rp.installation.slit_seed = 1'000'033ULL * static_cast<std::uint64_t>(seed) + 3;
+  rp.smooth_joint = in.rock.smooth_joint;
+  if (in.weak_planes) {
+    dem::JointSet js;
+    js.angle = beta;
+    js.spacing = in.rock.joint_spacing;
+    js.offset = in.joint_offset;
+    js.origin_x = in.genesis.center_x;
+    js.origin_y = in.genesis.center_y;
+    rp.joint_sets.push_back(js);
+  }
+  rp.n_threads = dt;
+  rp.max_release_steps = in.max_release_steps;
+  dem::GenesisReport rep = pk.report;
+  auto sim = dem::build_rock_specimen(pk, rp, rep);
+  dem::CrackLog log;
+  const auto region =
+      dem::StressRegion::circle(in.genesis.center_x, in.genesis.center_y, in.stress_radius);
+  const PlatenTestResult pr =
+      run_platen_test(*sim, log, in.loading, in.genesis.center_x, 0.6 * in.genesis.diameter, region,
+                      nullptr, progress, ck);
+  if (ck.enabled && pr.stop_reason == "interrupted")
+    return std::nullopt; // its checkpoint is written; no results until the restart finishes it
+  DiscResult d;
+  d.beta = beta;
+  d.seed = seed;
+  d.n_particles = sim->particles().size();
+  d.peak_force = pr.peak_force;
+  d.sigma_t = brazilian_strength(pr.peak_force, in.genesis.diameter);
+  for (std::size_t m = 0; m < dem::n_crack_modes; ++m)
+    d.counts[m] = log.n_element_cracks(static_cast<dem::CrackMode>(m));
+  d.fj_fraction = log.n_events() > 0 ? log.flat_joint_fraction(true) : 0.0;
+  std::vector<CrackPoint> pts;
+  pts.reserve(log.n_events());
+  for (const auto& e : log.events())
+    pts.push_back({e.x, e.y,
+                   e.mode == dem::CrackMode::smooth_joint_tension ||
+                       e.mode == dem::CrackMode::smooth_joint_shear});
+  const FracturePattern fp = classify_fracture_pattern(pts, 2.0 * mean_r);
+  d.pattern = fp.pattern;
+  d.f_path_sj = fp.f_path_sj;
+  d.steps = pr.steps;
+  d.wall_s = pr.wall_s;
+  d.genesis_wall_s = pk.report.wall_seconds;
+  d.stop_reason = pr.stop_reason;
+  d.quasi_static = pr.quasi_static;
+  if (pr.half_peak.valid && pr.half_peak.force > 0.0) {
+    const double st = brazilian_strength(pr.half_peak.force, in.genesis.diameter);
+    const auto& s = pr.half_peak.centre_stress;
+    d.centre_sxx_over_sigma_t = -s.xx / st;
+    d.centre_syy_over_sxx = s.xx != 0.0 ? s.yy / s.xx : 0.0;
+  }
+  write_platen_outputs(out_dir / disc_dir_name(beta, seed), pr, log, in.vtk, 2.0 * mean_r,
+                       ResultsMeta{in.checkpoint.resolved_case, static_cast<std::uint64_t>(seed)});
+  if (ck.enabled)
+    std::filesystem::remove(ck.file); // the results are complete: the checkpoint is stale
+  d.n_crack_events = log.n_events();
+  return d;
+}
 
-  // 3. Statistics per angle.
+std::string disc_result_json(const DiscResult& d, const std::string& specimen,
+                             const std::string& fingerprint) {
+  JsonWriter j;
+  j.begin_object()
+      .field("specimen", specimen)
+      .field("case_fingerprint", fingerprint)
+      .field("beta_rad", d.beta)
+      .field("beta_deg", d.beta * kDeg)
+      .field("seed", d.seed)
+      .field("peak_force_N_per_m", d.peak_force)
+      .field("sigma_t_Pa", d.sigma_t)
+      .field("n_particles", d.n_particles);
+  j.key("crack_counts").begin_object();
+  for (std::size_t m = 0; m < dem::n_crack_modes; ++m)
+    j.field(std::string(dem::crack_mode_name(static_cast<dem::CrackMode>(m))), d.counts[m]);
+  j.end_object();
+  j.field("n_crack_events", d.n_crack_events)
+      .field("fj_crack_fraction", d.fj_fraction)
+      .field("pattern", d.pattern)
+      .field("f_path_sj", d.f_path_sj)
+      .field("steps", d.steps)
+      .field("wall_s", d.wall_s)
+      .field("genesis_wall_s", d.genesis_wall_s)
+      .field("stop_reason", d.stop_reason);
+  j.key("quasi_static")
+      .begin_object()
+      .field("force_balance_error_max", d.quasi_static.force_balance_error_max)
+      .field("unbalanced_ratio_mean", d.quasi_static.unbalanced_ratio_mean)
+      .field("kinetic_to_strain_max", d.quasi_static.kinetic_to_strain_max)
+      .field("warnings", d.quasi_static.warnings)
+      .end_object();
+  j.field("centre_sigma_xx_over_sigma_t", d.centre_sxx_over_sigma_t)
+      .field("centre_sigma_yy_over_sigma_xx", d.centre_syy_over_sxx)
+      .end_object();
+  return j.str() + "\n";
+}
+
+DiscResult disc_result_from_json(const JsonValue& v) {
+  DiscResult d;
+  d.beta = v.at("beta_rad").number();
+  d.seed = v.at("seed").integer();
+  d.peak_force = v.at("peak_force_N_per_m").number();
+  d.sigma_t = v.at("sigma_t_Pa").number();
+  d.n_particles = static_cast<std::size_t>(v.at("n_particles").integer());
+  const JsonValue& counts = v.at("crack_counts");
+  for (std::size_t m = 0; m < dem::n_crack_modes; ++m)
+    d.counts[m] = static_cast<std::size_t>(
+        counts.at(dem::crack_mode_name(static_cast<dem::CrackMode>(m))).integer());
+  d.n_crack_events = static_cast<std::size_t>(v.at("n_crack_events").integer());
+  d.fj_fraction = v.at("fj_crack_fraction").number();
+  d.pattern = v.at("pattern").text();
+  d.f_path_sj = v.at("f_path_sj").number();
+  d.steps = v.at("steps").integer();
+  d.wall_s = v.at("wall_s").number();
+  d.genesis_wall_s = v.at("genesis_wall_s").number();
+  d.stop_reason = v.at("stop_reason").text();
+  const JsonValue& q = v.at("quasi_static");
+  d.quasi_static.force_balance_error_max = q.at("force_balance_error_max").number();
+  d.quasi_static.unbalanced_ratio_mean = q.at("unbalanced_ratio_mean").number();
+  d.quasi_static.kinetic_to_strain_max = q.at("kinetic_to_strain_max").number();
+  for (const auto& w : q.at("warnings").items())
+    d.quasi_static.warnings.push_back(w.text());
+  d.centre_sxx_over_sigma_t = v.at("centre_sigma_xx_over_sigma_t").number();
+  d.centre_syy_over_sxx = v.at("centre_sigma_yy_over_sigma_xx").number();
+  return d;
+}
+
+// Per-angle statistics over the seeds, the trend and the Table 1 comparison of res.discs.
+void compute_statistics(const BrazilianInputs& in, BrazilianResults& res) {
+  const std::size_t n_seeds = in.seeds.size(), n_angles = in.angles.size();
   for (std::size_t ia = 0; ia < n_angles; ++ia) {
     double sum = 0.0, sum2 = 0.0, fj = 0.0;
     std::map<std::string, int> votes;
@@ -325,12 +320,190 @@ BrazilianResults run_brazilian(const BrazilianInputs& in, const std::filesystem:
     if (nm >= 3)
       res.nfs_rms_vs_table1 = std::sqrt(s2 / nm);
   }
-  res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+} // namespace
+
+bool BrazilianSetOutcome::complete() const {
+  return failures.empty() && !interrupted;
+}
+
+BrazilianSetOutcome run_brazilian_set(const std::vector<BrazilianRun>& runs,
+                                      const BrazilianRunOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  // Only rank 0 talks: the other ranks' specimens are logged when their results arrive there.
+  const bool quiet = options.quiet || !mpi::is_root();
+  // The jobs: every disc of every run, run-major, then angle, then seed (the summaries' order).
+  struct Disc {
+    std::size_t run, ia, is;
+  };
+  std::vector<Disc> discs;
+  std::vector<std::size_t> first_packing; // per run: index of its first seed's packing job
+  std::vector<PackingJob> packing_jobs;
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    const BrazilianInputs& in = *runs[r].inputs;
+    first_packing.push_back(packing_jobs.size());
+    for (std::int64_t seed : in.seeds) {
+      PackingJob pj;
+      pj.parameters = in.genesis;
+      pj.parameters.seed = static_cast<std::uint64_t>(seed);
+      pj.label = runs[r].label + "seed_" + std::to_string(seed);
+      pj.dem_threads = in.dem_threads;
+      pj.needed = false;
+      packing_jobs.push_back(pj);
+    }
+    for (std::size_t ia = 0; ia < in.angles.size(); ++ia)
+      for (std::size_t is = 0; is < in.seeds.size(); ++is)
+        discs.push_back({r, ia, is});
+  }
+  auto dir_of = [&](std::size_t k) {
+    const Disc& d = discs[k];
+    const BrazilianInputs& in = *runs[d.run].inputs;
+    return disc_dir_name(in.angles[d.ia], in.seeds[d.is]);
+  };
+  auto label = [&](std::size_t k) {
+    const std::string& what = runs[discs[k].run].description;
+    return runs[discs[k].run].label + dir_of(k) + (what.empty() ? "" : " (" + what + ")");
+  };
+  auto result_file = [&](std::size_t k) {
+    return runs[discs[k].run].out_dir / dir_of(k) / "disc_result.json";
+  };
+  std::vector<std::string> fingerprints;
+  for (const auto& r : runs)
+    fingerprints.push_back(text_fingerprint(r.resolved_case));
+
+  // 1. Resume: discs whose result file holds this case's result are not run again.
+  std::vector<std::optional<std::string>> known;
+  if (options.resume) {
+    known = find_finished_specimens(
+        discs.size(), result_file, [&](std::size_t k, const std::string& text) {
+          try {
+            const JsonValue v = JsonValue::parse(text, result_file(k).string());
+            (void)disc_result_from_json(v);
+            if (v.at("case_fingerprint").text() == fingerprints[discs[k].run] &&
+                v.at("specimen").text() == label(k))
+              return true;
+            std::fprintf(stderr,
+                         "resume: %s holds the result of another case; the disc runs again\n",
+                         result_file(k).string().c_str());
+            return false;
+          } catch (const std::exception& e) {
+            std::fprintf(stderr, "resume: %s is not used (%s); the disc runs again\n",
+                         result_file(k).string().c_str(), e.what());
+            return false;
+          }
+        });
+    if (!quiet) {
+      const auto n_known = static_cast<std::size_t>(
+          std::count_if(known.begin(), known.end(), [](const auto& t) { return t.has_value(); }));
+      std::fprintf(stderr,
+                   "resume: %zu of %zu disc(s) already have results (disc_result.json of this "
+                   "case), skipping them\n",
+                   n_known, discs.size());
+    }
+  }
+  for (std::size_t k = 0; k < discs.size(); ++k)
+    if (known.empty() || !known[k])
+      packing_jobs[first_packing[discs[k].run] + discs[k].is].needed = true;
+
+  // 2. Genesis once per seed (spec §7.1), over the ranks; every rank gets every packing.
+  const PackingSet packings = pack_specimens(packing_jobs, quiet);
+  BrazilianSetOutcome out;
+  if (packings.interrupted) {
+    out.interrupted = true;
+    return out;
+  }
+
+  // 3. One disc per (run, angle, seed), over the ranks.
+  ProgressReporter reporter = ProgressReporter::for_stderr(quiet);
+  std::mutex reporter_mutex;
+  std::atomic<std::size_t> n_done{0};
+  SpecimenSchedule s;
+  s.n_jobs = discs.size();
+  s.known = known;
+  s.label = label;
+  s.result_file = result_file;
+  s.run = [&](const SpecimenTask& t) -> std::optional<std::string> {
+    const Disc& d = discs[t.index];
+    const BrazilianInputs& in = *runs[d.run].inputs;
+    const std::size_t pj = first_packing[d.run] + d.is;
+    if (!packings.packings[pj])
+      throw std::runtime_error(packings.errors[pj].empty() ? "no packing" : packings.errors[pj]);
+    auto progress = [&](const LoadSample& ls) {
+      if (quiet)
+        return;
+      std::lock_guard lock(reporter_mutex);
+      ProgressSample ps;
+      ps.step = ls.step;
+      ps.time = ls.time;
+      ps.unbalanced_ratio = ls.unbalanced_ratio;
+      ps.kinetic_energy = ls.kinetic;
+      ps.n_cracks = static_cast<std::int64_t>(ls.n_cracks);
+      ps.fraction_done = static_cast<double>(n_done.load()) / static_cast<double>(discs.size());
+      reporter.update(ps);
+    };
+    // One DEM thread when specimens share the process (see the top of this file).
+    const int dt = t.shares_process ? 1 : in.dem_threads;
+    const std::optional<DiscResult> r =
+        run_disc(in, *packings.packings[pj], d.ia, d.is, runs[d.run].out_dir, dt, progress);
+    if (!r || r->stop_reason == "interrupted")
+      return std::nullopt; // incomplete: no result file, so a resume runs it again
+    return disc_result_json(*r, label(t.index), fingerprints[d.run]);
+  };
+  s.on_result = [&](std::size_t k, const std::string& text, int rank) {
+    ++n_done;
+    if (quiet)
+      return;
+    const DiscResult d = disc_result_from_json(JsonValue::parse(text, label(k)));
+    std::lock_guard lock(reporter_mutex);
+    std::fprintf(stderr,
+                 "disc %s (rank %d): sigma_t = %.3f MPa, %lld steps, %.1f s, stop: %s, cracks %zu, "
+                 "FJ %.2f, %s\n",
+                 label(k).c_str(), rank, d.sigma_t * 1e-6, static_cast<long long>(d.steps),
+                 d.wall_s, d.stop_reason.c_str(), d.n_crack_events, d.fj_fraction,
+                 d.pattern.c_str());
+    for (const auto& w : d.quasi_static.warnings)
+      std::fprintf(stderr, "  warning (%s): %s\n", label(k).c_str(), w.c_str());
+  };
+  const ScheduleOutcome o = run_specimens(s);
+  out.failures = o.failures;
+  out.interrupted = o.interrupted;
+  if (!mpi::is_root() || !out.complete())
+    return out;
+
+  // 4. Statistics per run (rank 0 holds every result).
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  out.results.resize(runs.size());
+  for (std::size_t k = 0; k < discs.size(); ++k)
+    out.results[discs[k].run].discs.push_back(
+        disc_result_from_json(JsonValue::parse(*o.results[k], result_file(k).string())));
+  std::int64_t steps = 0;
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    compute_statistics(*runs[r].inputs, out.results[r]);
+    out.results[r].wall_s = wall;
+    steps += out.results[r].steps;
+  }
   ProgressSample fin;
-  fin.step = res.steps;
+  fin.step = steps;
   fin.fraction_done = 1.0;
   reporter.finish(fin);
-  return res;
+  return out;
+}
+
+BrazilianResults run_brazilian(const BrazilianInputs& in, const std::filesystem::path& out_dir,
+                               bool quiet) {
+  BrazilianRun r;
+  r.inputs = &in;
+  r.out_dir = out_dir;
+  r.resolved_case = in.checkpoint.resolved_case;
+  BrazilianRunOptions options;
+  options.quiet = quiet;
+  BrazilianSetOutcome o = run_brazilian_set({r}, options);
+  if (!o.failures.empty())
+    throw std::runtime_error(describe_failures(o.failures));
+  if (o.results.empty())
+    return {}; // interrupted, or not rank 0
+  return std::move(o.results.front());
 }
 
 void write_brazilian_summary(const std::filesystem::path& file, const BrazilianInputs& in,
@@ -437,13 +610,42 @@ void write_brazilian_summary(const std::filesystem::path& file, const BrazilianI
 namespace {
 
 int run(Case& c, const RunOptions& options) {
-  const BrazilianInputs in = read_brazilian_inputs(c);
-  prepare_output_dir(c, options);
-  install_interrupt_handlers();
-  const BrazilianResults r = run_brazilian(in, options.out_dir, options.quiet);
-  if (interrupt_requested()) {
-    return report_interrupted(options);
+  BrazilianInputs in = read_brazilian_inputs(c);
+  {
+    std::vector<std::string> specimens;
+    for (double beta : in.angles)
+      for (std::int64_t seed : in.seeds)
+        specimens.push_back(disc_dir_name(beta, seed));
+    in.checkpoint =
+        prepare_run_checkpoint(c, options, "brazilian", in.checkpoint_interval, specimens);
   }
+  if (mpi::is_root())
+    prepare_output_dir(c, options);
+  install_interrupt_handlers();
+  BrazilianRun br;
+  br.inputs = &in;
+  br.out_dir = options.out_dir;
+  br.resolved_case = c.resolved_toml();
+  BrazilianRunOptions ro;
+  ro.quiet = options.quiet;
+  ro.resume = options.resume || options.restart.has_value();
+  const BrazilianSetOutcome o = run_brazilian_set({br}, ro);
+  if (o.interrupted) {
+    if (!mpi::is_root())
+      return 130;
+    const int code = report_interrupted(options);
+    report_resumable(options.out_dir);
+    return code;
+  }
+  if (!o.failures.empty()) {
+    if (mpi::is_root())
+      report_failures(options.out_dir, o.failures);
+    return kExitSpecimensFailed;
+  }
+  if (!mpi::is_root())
+    return 0; // rank 0 writes the summary and prints
+  clear_failures(options.out_dir);
+  const BrazilianResults& r = o.results.front();
   write_brazilian_summary(options.out_dir / "summary.json", in, r);
   std::printf("Brazilian test, rock %s, D = %.1f mm, %zu seed(s)\n", in.rock.name.c_str(),
               in.genesis.diameter * 1e3, in.seeds.size());
@@ -457,14 +659,14 @@ int run(Case& c, const RunOptions& options) {
               in.rock.lab.trend.empty() ? "-" : in.rock.lab.trend.c_str(),
               static_cast<long long>(r.steps), r.wall_s,
               (options.out_dir / "summary.json").string().c_str());
-  return interrupt_requested() ? 130 : 0;
+  return 0;
 }
 
 } // namespace
 
 Scenario make_brazilian_scenario() {
   return {"brazilian", "Brazilian discs of one rock at weak-plane angles beta (issue 4)",
-          [](Case& c) { (void)read_brazilian_inputs(c); }, run};
+          [](Case& c) { (void)read_brazilian_inputs(c); }, run, true};
 }
 
 } // namespace stratum::driver

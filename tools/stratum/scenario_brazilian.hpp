@@ -6,6 +6,7 @@
 #include "platen_test.hpp"
 #include "rock_library.hpp"
 #include "scenario.hpp"
+#include "specimen_scheduler.hpp"
 
 #include "stratum/dem/genesis.hpp"
 
@@ -29,6 +30,10 @@ struct BrazilianInputs {
   int max_release_steps = 3000;
   bool vtk = true;
   int dem_threads = 1; ///< DEM threads of a specimen when specimens do not fill the threads
+  double checkpoint_interval = 1800.0; ///< output.checkpoint_interval: wall seconds (0 = on signal)
+  /// Checkpoints and restart (checkpoint_state.hpp): set by the scenario's run() from the options;
+  /// disabled for runs built in code (sweeps, tests), which then just stop on a signal.
+  RunCheckpoint checkpoint;
 };
 
 /// One disc (one seed, one angle).
@@ -47,6 +52,7 @@ struct DiscResult {
   QuasiStaticMeasures quasi_static;
   double centre_sxx_over_sigma_t = 0.0; ///< −σ_xx/(2F/πD) at 0.5 F_peak (tension is −)
   double centre_syy_over_sxx = 0.0;     ///< σ_yy/σ_xx at 0.5 F_peak (Hondros: −3)
+  std::size_t n_crack_events = 0;       ///< crack events of the crack log (for the log line)
 };
 
 /// Per-angle statistics over seeds and the curve analysis.
@@ -64,9 +70,41 @@ struct BrazilianResults {
 BrazilianInputs read_brazilian_inputs(Case& c);
 
 /// Runs all discs (OpenMP over specimens, DEM single-threaded per disc when there are enough of
-/// them) and writes per-disc outputs under out_dir/beta_XX/seed_N/ and out_dir/summary.json.
+/// them; over the MPI ranks under mpirun) and writes per-disc outputs under out_dir/beta_XX/seed_N/
+/// (with disc_result.json); the caller writes the summary. Results on rank 0 (empty on the other
+/// ranks and after an interrupt); throws std::runtime_error listing the failed discs.
 BrazilianResults run_brazilian(const BrazilianInputs& in, const std::filesystem::path& out_dir,
                                bool quiet);
+
+/// One Brazilian case of a run; a sweep runs all its points as one set, so their discs are
+/// spread over the ranks and threads together (specimen_scheduler.hpp).
+struct BrazilianRun {
+  const BrazilianInputs* inputs = nullptr;
+  std::filesystem::path out_dir; ///< per-disc outputs go to out_dir/beta_XX/seed_N/
+  /// The case's resolved TOML: its fingerprint in each disc_result.json tells a resume whether a
+  /// result belongs to this very case.
+  std::string resolved_case;
+  std::string label;       ///< prefix of the disc names in messages, e.g. "point_01/"
+  std::string description; ///< the point's parameters for messages, e.g. "slit_fraction = 0.4"
+};
+
+struct BrazilianRunOptions {
+  bool quiet = false;
+  bool resume = false; ///< skip discs whose disc_result.json holds this case's result
+};
+
+struct BrazilianSetOutcome {
+  std::vector<BrazilianResults> results; ///< one per run, on rank 0, when complete()
+  std::vector<SpecimenFailure> failures; ///< failed discs (every rank)
+  bool interrupted = false;              ///< stopped by SIGINT/SIGTERM (every rank)
+  bool complete() const;
+};
+
+/// Runs every disc of every run (collective over the MPI ranks): genesis once per (run, seed),
+/// then the discs; each completed disc's result is written atomically to
+/// out_dir/beta_XX/seed_N/disc_result.json. Statistics are computed when every disc succeeded.
+BrazilianSetOutcome run_brazilian_set(const std::vector<BrazilianRun>& runs,
+                                      const BrazilianRunOptions& options);
 
 /// The summary.json of a Brazilian run.
 void write_brazilian_summary(const std::filesystem::path& file, const BrazilianInputs& in,

@@ -3,11 +3,12 @@
 // every wall node (every 360/n_around deg, polar angle from +x, tension positive,
 // excavation-induced displacement), the closed-form values (Lekhnitskii, Kirsch in the isotropic
 // limit; spec §3.1-3.2) and their errors, the resolved inputs, the solver, steps, wall time and
-// final ratio.
+// final ratio; and the final grid as grid.pvd + vtk/grid_000000.vtu (grid_vtk.hpp; output.vtk).
 //
 //   stratum run cases/elastic_hole/table6_lambda05_theta45.toml --out out/hole
 //   stratum run cases/elastic_hole/kirsch.toml --set solver.method="explicit"
 #include "case_file.hpp"
+#include "grid_vtk.hpp"
 #include "json_writer.hpp"
 #include "scenario.hpp"
 
@@ -31,6 +32,7 @@ struct ElasticHoleInputs {
   double target_ratio = 1e-5;
   std::int64_t max_steps = 0;
   double local_damping = 0.8;
+  bool vtk = true;
 };
 
 // Which case key a library error is about (the library names its own quantities).
@@ -63,7 +65,8 @@ ElasticHoleInputs read_inputs(Case& c) {
   m.poisson_in_plane = c.quantity("material.nu0", Dim::dimensionless, 0.31);
   m.poisson_normal = c.quantity("material.nu90", Dim::dimensionless, 0.33);
   m.shear_normal = c.quantity("material.G90", Dim::stress, 6.89e9, Range::positive());
-  m.bedding_angle = c.quantity("material.bedding", Dim::angle, 0.0);
+  m.bedding_angle = c.quantity("material.bedding", Dim::angle, 0.0,
+                               Range::closed(-std::numbers::pi, std::numbers::pi));
   m.density = c.quantity("material.density", Dim::density, 2600.0, Range::non_negative());
   try {
     continuum::check_admissible(m, "material.");
@@ -90,6 +93,7 @@ ElasticHoleInputs read_inputs(Case& c) {
   in.max_steps = c.integer("solver.max_steps", 2'000'000, 1);
   in.local_damping =
       c.quantity("solver.local_damping", Dim::dimensionless, 0.8, Range::closed(0.0, 0.99));
+  in.vtk = c.boolean("output.vtk", true);
   c.finish();
   return in;
 }
@@ -118,6 +122,13 @@ int run(Case& c, const RunOptions& options) {
   }
   const double wall_time =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (in.vtk) {
+    // A static solution has no physical time: the series' single entry is at t = 0.
+    const auto f = options.out_dir / "vtk" / numbered_file_name("grid", 0, "vtu");
+    std::filesystem::create_directories(f.parent_path());
+    write_grid_vtu(f, model, 0.0);
+    PvdSeries(options.out_dir / "grid.pvd").add(0.0, f);
+  }
 
   constexpr double kDeg = 180.0 / std::numbers::pi;
   std::vector<double> angle_deg, exact_hoop, exact_ur;

@@ -21,11 +21,13 @@
 #include "atomic_file.hpp"
 #include "case_file.hpp"
 #include "json_writer.hpp"
+#include "mpi_context.hpp"
 #include "scenario.hpp"
 #include "scenario_brazilian.hpp"
 
 #include <toml++/toml.h>
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -47,25 +49,24 @@ struct Point {
   double velocity_factor = 1.0, radius_factor = 1.0; ///< convergence study only
 };
 
-// The case file's own TOML (the sweep lists are read raw: their values take the units of the keys
-// they set, which only the base case knows).
-toml::table parse_raw(const Case& c) {
-  try {
-    return toml::parse_file(c.name());
-  } catch (const toml::parse_error& e) {
-    throw CaseError(c.name() + ": " + std::string(e.description()));
-  }
-}
-
 std::string toml_text(const toml::node& n) {
   std::ostringstream s;
   n.visit([&](auto&& v) {
-    if constexpr (toml::is_string<decltype(v)>)
+    if constexpr (toml::is_string<decltype(v)>) {
       s << '"' << v.get() << '"';
-    else if constexpr (toml::is_number<decltype(v)> || toml::is_boolean<decltype(v)>)
+    } else if constexpr (toml::is_floating_point<decltype(v)>) {
+      // The shortest text that reads back to the same double (a stream prints 6 digits, which
+      // would change 0.1234567 silently).
+      char buf[40];
+      const auto r = std::to_chars(buf, buf + sizeof buf, v.get());
+      s << std::string_view(buf, static_cast<std::size_t>(r.ptr - buf));
+    } else if constexpr (toml::is_integer<decltype(v)>) {
       s << v.get();
-    else
+    } else if constexpr (toml::is_boolean<decltype(v)>) {
+      s << (v.get() ? "true" : "false"); // a stream prints 1/0, which TOML reads as integers
+    } else {
       s << v;
+    }
   });
   return s.str();
 }
@@ -75,8 +76,9 @@ std::filesystem::path base_path(Case& c) {
   std::filesystem::path p(base);
   if (p.is_relative())
     p = std::filesystem::path(c.name()).parent_path() / p;
-  if (!std::filesystem::exists(p))
-    c.fail("base", "base case file \"" + p.string() + "\" does not exist");
+  if (!std::filesystem::is_regular_file(p))
+    c.fail("base", "base case file \"" + p.string() +
+                       (std::filesystem::exists(p) ? "\" is not a file" : "\" does not exist"));
   return p;
 }
 
@@ -108,13 +110,14 @@ BrazilianInputs load_point(const std::filesystem::path& base, const std::vector<
 
 std::vector<Point> read_sweep(Case& c, const RunOptions* options) {
   const auto base = base_path(c);
-  const toml::table raw = parse_raw(c);
+  // The sweep lists are read as TOML values (their values take the units of the keys they set,
+  // which only the base case knows), with the --set overrides of the sweep file applied.
   std::vector<std::string> params;
   if (c.has("sweep.parameter"))
     params.push_back(c.string("sweep.parameter"));
   if (c.has("sweep.parameters")) {
     c.skip("sweep.parameters");
-    const auto* arr = raw.at_path("sweep.parameters").as_array();
+    const auto* arr = c.node("sweep.parameters")->as_array();
     if (!arr)
       c.fail("sweep.parameters", "must be a list of key paths");
     for (const auto& e : *arr) {
@@ -126,13 +129,14 @@ std::vector<Point> read_sweep(Case& c, const RunOptions* options) {
   if (params.empty())
     c.fail("sweep", "needs `parameter` or `parameters` (key paths of the base case)");
   c.skip("sweep.values");
-  const auto* vals = raw.at_path("sweep.values").as_array();
+  const toml::node* values = c.node("sweep.values");
+  const auto* vals = values ? values->as_array() : nullptr;
   if (!vals || vals->empty())
     c.fail("sweep.values", "must be a non-empty list of values");
   std::vector<std::string> fixed = forwarded_overrides(c, options);
   if (c.has("sweep.fixed")) {
     c.skip("sweep.fixed");
-    const auto* t = raw.at_path("sweep.fixed").as_table();
+    const auto* t = c.node("sweep.fixed")->as_table();
     if (!t)
       c.fail("sweep.fixed", "must be a table of \"key.path\" = value");
     for (auto&& [k, v] : *t)
@@ -147,8 +151,12 @@ std::vector<Point> read_sweep(Case& c, const RunOptions* options) {
     for (const auto& k : params)
       p.overrides.push_back(k + "=" + text);
     p.label = params.front() + " = " + text;
-    // A bad value names the base file and the --set override it came from.
-    p.inputs = load_point(base, p.overrides, &p.resolved);
+    // A bad value names the sweep file and key, and the base file and --set override it gave.
+    try {
+      p.inputs = load_point(base, p.overrides, &p.resolved);
+    } catch (const CaseError& e) {
+      c.fail("sweep.values", "point " + p.label + ": " + e.what());
+    }
     pts.push_back(std::move(p));
   }
   return pts;
@@ -170,7 +178,12 @@ std::vector<Point> read_study(Case& c, const RunOptions* options) {
   std::snprintf(buf, sizeof buf, "test.angles=[%.17g]", angle);
   fixed.emplace_back(buf);
   fixed.push_back("test.seeds=[" + std::to_string(seed) + "]");
-  const BrazilianInputs in0 = load_point(base, fixed);
+  BrazilianInputs in0;
+  try {
+    in0 = load_point(base, fixed);
+  } catch (const CaseError& e) {
+    c.fail("base", e.what());
+  }
   std::vector<Point> pts;
   auto add = [&](double f, double g) {
     Point p;
@@ -185,7 +198,11 @@ std::vector<Point> read_study(Case& c, const RunOptions* options) {
     std::snprintf(buf, sizeof buf, "v = %.4g m/s, R_min = %.3g mm", in0.loading.platen_velocity * f,
                   in0.genesis.min_radius * g * 1e3);
     p.label = buf;
-    p.inputs = load_point(base, p.overrides, &p.resolved);
+    try {
+      p.inputs = load_point(base, p.overrides, &p.resolved);
+    } catch (const CaseError& e) {
+      c.fail("study", "point " + p.label + ": " + e.what());
+    }
     pts.push_back(std::move(p));
   };
   for (double f : vf)
@@ -201,34 +218,68 @@ std::string point_dir(std::size_t i) {
   return buf;
 }
 
-std::vector<BrazilianResults> run_points(const std::vector<Point>& pts, const RunOptions& options) {
-  std::vector<BrazilianResults> out;
+// Every point's discs as one set, so they are spread over the ranks and threads together (a
+// point with fewer discs than threads would leave threads idle); rank 0 writes each point's
+// summary once all succeeded.
+BrazilianSetOutcome run_points(const std::vector<Point>& pts, const RunOptions& options) {
+  std::vector<BrazilianRun> runs;
   for (std::size_t i = 0; i < pts.size(); ++i) {
-    if (interrupt_requested())
-      break;
-    if (!options.quiet)
-      std::fprintf(stderr, "== point %zu/%zu: %s\n", i + 1, pts.size(), pts[i].label.c_str());
     const auto dir = options.out_dir / point_dir(i);
-    std::filesystem::create_directories(dir);
-    write_file_atomically(dir / "resolved_case.toml", pts[i].resolved);
-    out.push_back(run_brazilian(pts[i].inputs, dir, options.quiet));
-    if (interrupt_requested()) {
-      out.pop_back(); // an interrupted point is incomplete: no summary for it
-      break;
+    if (mpi::is_root()) {
+      std::filesystem::create_directories(dir);
+      write_file_atomically(dir / "resolved_case.toml", pts[i].resolved);
+      if (!options.quiet)
+        std::fprintf(stderr, "== point %zu/%zu: %s\n", i + 1, pts.size(), pts[i].label.c_str());
     }
-    write_brazilian_summary(dir / "summary.json", pts[i].inputs, out.back());
+    BrazilianRun r;
+    r.inputs = &pts[i].inputs;
+    r.out_dir = dir;
+    r.resolved_case = pts[i].resolved;
+    r.label = point_dir(i) + "/";
+    r.description = pts[i].label;
+    runs.push_back(std::move(r));
   }
-  return out;
+  BrazilianRunOptions ro;
+  ro.quiet = options.quiet;
+  ro.resume = options.resume || options.restart.has_value();
+  BrazilianSetOutcome o = run_brazilian_set(runs, ro);
+  if (mpi::is_root() && o.complete())
+    for (std::size_t i = 0; i < pts.size(); ++i)
+      write_brazilian_summary(runs[i].out_dir / "summary.json", pts[i].inputs, o.results[i]);
+  return o;
+}
+
+// The exit code of an incomplete set (interrupted or with failed discs), after the report; -1 for
+// a complete one.
+int incomplete_status(const BrazilianSetOutcome& o, const RunOptions& options) {
+  if (o.interrupted) {
+    if (!mpi::is_root())
+      return 130;
+    const int code = report_interrupted(options);
+    report_resumable(options.out_dir);
+    return code;
+  }
+  if (!o.failures.empty()) {
+    if (mpi::is_root())
+      report_failures(options.out_dir, o.failures);
+    return kExitSpecimensFailed;
+  }
+  if (mpi::is_root())
+    clear_failures(options.out_dir);
+  return -1;
 }
 
 int run_sweep(Case& c, const RunOptions& options) {
   const std::vector<Point> pts = read_sweep(c, &options);
-  prepare_output_dir(c, options);
+  if (mpi::is_root())
+    prepare_output_dir(c, options);
   install_interrupt_handlers();
-  const auto r = run_points(pts, options);
-  if (interrupt_requested()) {
-    return report_interrupted(options);
-  }
+  const BrazilianSetOutcome o = run_points(pts, options);
+  if (const int code = incomplete_status(o, options); code >= 0)
+    return code;
+  if (!mpi::is_root())
+    return 0; // rank 0 writes the summaries and prints
+  const std::vector<BrazilianResults>& r = o.results;
   JsonWriter j;
   j.begin_object().field("kind", "sweep").field("rock", pts.front().inputs.rock.name);
   std::vector<double> deg;
@@ -241,7 +292,7 @@ int run_sweep(Case& c, const RunOptions& options) {
   for (std::size_t i = 0; i < r.size(); ++i) {
     labels.push_back(pts[i].label);
     trends.push_back(r[i].trend);
-    wall += r[i].wall_s;
+    wall = r[i].wall_s; // the points ran together: each holds the wall time of the whole set
     steps += r[i].steps;
   }
   j.field("points", labels).field("trend", trends);
@@ -304,17 +355,20 @@ int run_sweep(Case& c, const RunOptions& options) {
       std::printf(" %s", p.c_str());
     std::printf("\n");
   }
-  return interrupt_requested() ? 130 : 0;
+  return 0;
 }
 
 int run_study(Case& c, const RunOptions& options) {
   const std::vector<Point> pts = read_study(c, &options);
-  prepare_output_dir(c, options);
+  if (mpi::is_root())
+    prepare_output_dir(c, options);
   install_interrupt_handlers();
-  const auto r = run_points(pts, options);
-  if (interrupt_requested()) {
-    return report_interrupted(options);
-  }
+  const BrazilianSetOutcome o = run_points(pts, options);
+  if (const int code = incomplete_status(o, options); code >= 0)
+    return code;
+  if (!mpi::is_root())
+    return 0; // rank 0 writes the summaries and prints
+  const std::vector<BrazilianResults>& r = o.results;
   // Reference: the slowest speed at the base size for speed rows; the base point for size rows.
   std::size_t slowest = 0;
   for (std::size_t i = 0; i < r.size(); ++i)
@@ -342,7 +396,7 @@ int run_study(Case& c, const RunOptions& options) {
         .field("change_vs_reference", change)
         .field("reference", pts[ref].label)
         .field("steps", r[i].steps)
-        .field("wall_s", r[i].wall_s)
+        .field("wall_s", r[i].discs.front().wall_s + r[i].discs.front().genesis_wall_s)
         .field("disc_wall_s", d.wall_s)
         .field("force_balance_error_max", d.quasi_static.force_balance_error_max)
         .field("n_warnings", d.quasi_static.warnings.size())
@@ -370,7 +424,7 @@ int run_study(Case& c, const RunOptions& options) {
   std::printf("convergence study, rock %s, beta = %.0f deg\n%s",
               pts.front().inputs.rock.name.c_str(), pts.front().inputs.angles.front() * kDeg,
               table.c_str());
-  return interrupt_requested() ? 130 : 0;
+  return 0;
 }
 
 } // namespace

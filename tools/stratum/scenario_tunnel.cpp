@@ -6,9 +6,11 @@
 // horizontal, or homogeneous) in a square DEM region at the centre of a TI elastic grid (Table 6,
 // layers at the same θ), coupled through wall segments on the grid's inner boundary
 // (coupling/coupled_system.hpp). Stages (spec §5.1):
-//  1. genesis of the DEM region in a rectangular vessel, bond installation (build_rock_specimen);
+//  1. genesis of the DEM region in a rectangular vessel (box packing);
 //  2. in-situ stress by the interface segments acting as a servo-controlled box (BoxServo, targets
-//     ramped together, spec §5.2); cracks of this stage are counted (must be ~0);
+//     ramped together, spec §5.2); bonds installed once the stress is reached (stress.bonding =
+//     "in_situ", default) or on the packing before loading ("seating"); cracks of this stage are
+//     counted, by type and near the walls (must be ~0; see the measurements at `bond_in_situ`);
 //  3. the grid built on the post-installation box (spec §5.3, §4.5 item 5), initialised with the
 //     in-situ stress, outer boundary fixed; particles calmed once; coupled equilibrium;
 //  4. excavation of a circular tunnel: the core particles' contacts are removed and the core
@@ -16,8 +18,10 @@
 //     by default the forces the core exerted on the remaining particles are applied to them and
 //     reduced linearly to zero (gradual relaxation, spec §5.4), or removed at once (deletion);
 //  5. cycling to the final equilibrium: combined ratio < target and no new crack over a window.
-// Outputs: summary.json, damage_by_sector.csv (polar histogram), particles/contacts/cracks .vtp,
-// grid .vtu.
+// Outputs: summary.json, damage_by_sector.csv (polar histogram), and .pvd series (vtk/*_NNNNNN)
+// of particles, contacts, cracks, walls (servo stage), the grid .vtu and the coupling interface
+// .vtp (grid_vtk.hpp): after installation, at the coupled equilibrium, every output.interval
+// cycles of the excavation and at the end.
 //
 // Resolution (spec §5.7): the paper has 60,285 particles in a 40 m x 40 m region with a minimum
 // diameter of 5.8 cm. The default here is COARSE so that genesis → final equilibrium fits the
@@ -26,6 +30,7 @@
 // dem.region_size = "40 m" and dem.min_radius = "2.9 cm" for the paper's region and minimum size
 // (≈ 3.5e5 particles at this uniform grading, see spec §5.7).
 #include "dem_vtk.hpp"
+#include "grid_vtk.hpp"
 #include "json_writer.hpp"
 #include "rock_library.hpp"
 #include "scenario.hpp"
@@ -40,6 +45,7 @@
 #include "stratum/dem/box_packing.hpp"
 #include "stratum/dem/crack_log.hpp"
 #include "stratum/dem/genesis.hpp"
+#include "stratum/dem/parameter_check.hpp"
 
 #include <algorithm>
 #include <array>
@@ -49,6 +55,7 @@
 #include <fstream>
 #include <iostream>
 #include <limits>
+#include <memory>
 #include <numbers>
 
 namespace stratum::driver {
@@ -67,6 +74,7 @@ struct TunnelInputs {
   double layer_spacing = 0.6;       ///< L [m]
   double sigma_x = 20e6, sigma_y = 20e6;
   std::int64_t install_ramp_steps = 4000, install_max_steps = 40000;
+  std::string bonding = "in_situ"; ///< bonds installed at "seating" stress or at the "in_situ" one
   double install_tolerance = 0.01;
   double max_wall_velocity = 0.2;
   double grid_size = 80.0;
@@ -80,6 +88,7 @@ struct TunnelInputs {
   double stationary_ratio_cap = 1e-3;
   std::int64_t crack_window = 5000, equilibrium_max_steps = 60000, final_max_steps = 120000;
   bool vtk = true;
+  std::int64_t output_interval = 5000; ///< excavation cycles between VTK snapshots (0: stages only)
   int dem_threads = 1;
 };
 
@@ -110,6 +119,7 @@ TunnelInputs read_inputs(Case& c) {
   in.sigma_x = c.quantity("stress.sigma_x", Dim::stress, 20e6, Range::positive());
   in.sigma_y = c.quantity("stress.sigma_y", Dim::stress, 20e6, Range::positive());
   in.install_ramp_steps = c.integer("stress.ramp_steps", 4000, 1, 100'000'000);
+  in.bonding = c.string("stress.bonding", "in_situ", {"in_situ", "seating"});
   in.install_max_steps = c.integer("stress.max_steps", 40000, 1, 100'000'000);
   // Cap of the servo wall speed: a wall hitting the rock at u loads it dynamically by ~rho c u
   // (0.2 m/s: ~2 MPa, a tenth of the in-situ stress).
@@ -133,9 +143,15 @@ TunnelInputs read_inputs(Case& c) {
   in.equilibrium_max_steps = c.integer("solve.equilibrium_max_steps", 60000, 1, 1'000'000'000);
   in.final_max_steps = c.integer("solve.final_max_steps", 120000, 1, 1'000'000'000);
   in.vtk = c.boolean("output.vtk", true);
+  in.output_interval = c.integer("output.interval", 5000, 0, 1'000'000'000);
   in.dem_threads = static_cast<int>(c.integer("run.dem_threads", 1, 1, 256));
   g.n_threads = in.dem_threads;
-  g.validate();
+  try {
+    g.validate();
+  } catch (const dem::InvalidParameter& e) {
+    c.fail("dem", e.what());
+  }
+  check_particle_count(c, g, "dem.region_size");
   // Bad input of issue 6: a tunnel larger than the DEM region, a DEM region outside the grid.
   if (!(in.tunnel_diameter < 0.8 * region))
     c.fail("tunnel.diameter", "the tunnel must fit in the DEM region with room for the damaged "
@@ -249,11 +265,39 @@ int run(Case& c, const RunOptions& options) {
   }
   rp.n_threads = in.dem_threads;
   dem::GenesisReport rep = pk.report;
-  auto sim_ptr = dem::build_rock_specimen(pk, rp, rep);
+  // Bonding order (spec §5.2 "state the choice"). "seating": bonds on the packing at its seating
+  // stress, then loaded to the in-situ stress by the servo (spec §5.2 [INFERRED] order). Measured
+  // (issue 6, θ = 45°, λ = 1): 98-177 smooth-joint breaks (58 % tension, 42 % shear, 80 % away
+  // from the walls) whatever the loading rate (a 10x slower servo, ratio 3e-4, breaks as many):
+  // the load a random packing's force chains put on the weak layer bonds (σ_c = 5 MPa, [P] Table
+  // 5) under 20 MPa, not dynamic overshoot. "in_situ" (default, PFC practice for excavation
+  // models): the unbonded packing (linear contacts) is servoed to the in-situ stress and the bonds
+  // are installed there; flat joints start with the current overlap force (reference gap option A,
+  // spec dem.md §3.2), bonded smooth joints stress-free (δ_n = 0), so the servo then holds the
+  // stress while the joints take up their share; the breaks of that stage are the installation
+  // cracks. Measured on the same case: 17 (12 SJ shear, 5 SJ tension, 0.3 % of the bonds), the
+  // excavation cracks fall from 81 to 30 and the damage axis stays normal to the layers.
+  const bool bond_in_situ = in.bonding == "in_situ";
+  std::unique_ptr<dem::RockSimulation> sim_ptr;
+  if (bond_in_situ) {
+    dem::SimulationSettings st;
+    st.n_threads = rp.n_threads;
+    st.track_energy = false;
+    sim_ptr = std::make_unique<dem::RockSimulation>(st);
+    sim_ptr->linear_model() = rp.particle_contact;
+    sim_ptr->batch<dem::FlatJointBatch>().model = dem::FlatJointModel(rp.flat_joint);
+    sim_ptr->batch<dem::SmoothJointBatch>().model = dem::SmoothJointModel(rp.smooth_joint);
+    for (std::size_t i = 0; i < pk.x.size(); ++i)
+      sim_ptr->particles().add(pk.x[i], pk.y[i], pk.radius[i], pk.parameters.density);
+  } else {
+    sim_ptr = dem::build_rock_specimen(pk, rp, rep);
+  }
   dem::RockSimulation& sim = *sim_ptr;
   const std::uint64_t genesis_steps = rep.n_steps;
-  say("genesis done: " + std::to_string(sim.particles().size()) + " particles, " +
-      std::to_string(rep.n_flat_joints) + " FJ, " + std::to_string(rep.n_smooth_joints) + " SJ");
+  say("genesis done: " + std::to_string(sim.particles().size()) + " particles" +
+      (bond_in_situ ? std::string(" (bonds at the in-situ stress)")
+                    : ", " + std::to_string(rep.n_flat_joints) + " FJ, " +
+                          std::to_string(rep.n_smooth_joints) + " SJ"));
   dem::CrackLog log;
   sim.batch<dem::FlatJointBatch>().crack_log = &log;
   sim.batch<dem::SmoothJointBatch>().crack_log = &log;
@@ -295,6 +339,53 @@ int run(Case& c, const RunOptions& options) {
   coupling::BoxServoSettings ss;
   ss.max_velocity = in.max_wall_velocity;
   coupling::BoxServo servo(sim, walls, nodes, ex0, ey0, ex1, ey1, ss);
+
+  // VTK series (issue 7): one .pvd per kind beside vtk/. Particle displacement is measured from
+  // the post-genesis positions until the excavation, from the pre-excavation positions after it
+  // (the excavation-induced displacement, spec §3.1).
+  const std::filesystem::path vdir = options.out_dir / "vtk";
+  PvdSeries pvd_particles(options.out_dir / "particles.pvd"),
+      pvd_contacts(options.out_dir / "contacts.pvd"), pvd_cracks(options.out_dir / "cracks.pvd"),
+      pvd_walls(options.out_dir / "walls.pvd"), pvd_grid(options.out_dir / "grid.pvd"),
+      pvd_interface(options.out_dir / "interface.pvd");
+  std::int64_t n_snapshots = 0;
+  const ReferencePositions genesis_ref = ReferencePositions::capture(sim.particles());
+  ReferencePositions excavation_ref;
+  const ReferencePositions* disp_ref = &genesis_ref;
+  const continuum::ContinuumModel* grid_out = nullptr;
+  coupling::CoupledSystem* system_out = nullptr;
+  double vtk_seconds = 0.0;
+  auto snapshot = [&] {
+    if (!in.vtk)
+      return;
+    const auto t0 = std::chrono::steady_clock::now();
+    std::filesystem::create_directories(vdir);
+    const double t = sim.time();
+    const std::int64_t k = n_snapshots++;
+    const ContactSnapshot contacts = snapshot_contacts(sim);
+    const auto fp = vdir / numbered_file_name("particles", k, "vtp");
+    write_particles_vtp(fp, sim.particles(), t, &contacts, disp_ref);
+    pvd_particles.add(t, fp);
+    const auto fc = vdir / numbered_file_name("contacts", k, "vtp");
+    write_contacts_vtp(fc, sim.particles(), contacts, t);
+    pvd_contacts.add(t, fc);
+    const auto fk = vdir / numbered_file_name("cracks", k, "vtp");
+    write_cracks_vtp(fk, log, mean_d, t);
+    pvd_cracks.add(t, fk);
+    const auto fw = vdir / numbered_file_name("walls", k, "vtp");
+    write_walls_vtp(fw, sim.walls(), t);
+    pvd_walls.add(t, fw);
+    if (grid_out && system_out) {
+      const auto fg = vdir / numbered_file_name("grid", k, "vtu");
+      write_grid_vtu(fg, *grid_out, t);
+      pvd_grid.add(t, fg);
+      const auto fi = vdir / numbered_file_name("interface", k, "vtp");
+      write_interface_vtp(fi, system_out->nodes(), system_out->walls(), t,
+                          system_out->nodes().grid_nodes());
+      pvd_interface.add(t, fi);
+    }
+    vtk_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
   std::uint64_t install_steps = 0;
   for (; install_steps < static_cast<std::uint64_t>(in.install_max_steps); ++install_steps) {
     const double f = std::min(1.0, static_cast<double>(install_steps + 1) /
@@ -317,10 +408,44 @@ int run(Case& c, const RunOptions& options) {
         sim.unbalanced_force_ratio() < 1e-3)
       break;
   }
+  std::uint64_t bond_hold_steps = 0;
+  if (bond_in_situ) {
+    dem::InstallationCounts ic = dem::install_flat_joints(sim, rp.installation);
+    dem::install_smooth_joints(sim, rp.joint_sets, rp.installation.gap_ratio, ic);
+    dem::use_rock_new_pair_policy(sim);
+    rep.n_flat_joints = ic.n_flat_joints, rep.n_bonded = ic.n_bonded;
+    rep.n_gapped = ic.n_gapped, rep.n_slit = ic.n_slit;
+    rep.n_smooth_joints = ic.n_smooth_joints;
+    rep.n_smooth_joints_gapped = ic.n_smooth_joints_gapped;
+    say("bonds installed at the in-situ stress: " + std::to_string(rep.n_flat_joints) + " FJ, " +
+        std::to_string(rep.n_smooth_joints) + " SJ");
+    // The servo holds the in-situ stress while the stress-free smooth joints take up load.
+    for (; bond_hold_steps < static_cast<std::uint64_t>(in.install_max_steps); ++bond_hold_steps) {
+      servo.update();
+      sim.step();
+      if (bond_hold_steps > 200 && bond_hold_steps % 100 == 0 &&
+          servo.max_stress_error() < in.install_tolerance && sim.unbalanced_force_ratio() < 1e-3)
+        break;
+    }
+    install_steps += bond_hold_steps;
+  }
   const std::size_t install_cracks = log.n_events();
+  // Where and of which type the installation cracks are (issue 6 step 3: they must be ~0; a
+  // concentration at the box sides points at the walls, one in the interior at the loading).
+  std::array<std::int64_t, dem::n_crack_modes> install_by_type{};
+  std::size_t install_near_walls = 0;
+  {
+    const auto b = servo.box();
+    for (const auto& e : log.events()) {
+      ++install_by_type[static_cast<std::size_t>(e.mode)];
+      if (std::min({e.x - b[0], b[1] - e.x, e.y - b[2], b[3] - e.y}) < 2.0 * mean_d)
+        ++install_near_walls;
+    }
+  }
   const double install_error = servo.max_stress_error();
   say("in-situ stress installed: " + std::to_string(install_steps) + " steps, stress error " +
       std::to_string(install_error) + ", cracks " + std::to_string(install_cracks));
+  snapshot();
 
   // 3. The grid on the post-installation box.
   const auto box = servo.box();
@@ -342,6 +467,7 @@ int run(Case& c, const RunOptions& options) {
   for (std::size_t i = 0; i < p.size(); ++i)
     p.vx[i] = p.vy[i] = p.omega[i] = 0.0; // calm once (spec §5.3)
   coupling::CoupledSystem system(sim, grid, walls);
+  grid_out = &grid, system_out = &system;
   const std::uint64_t coupled_start = system.n_cycles();
   const auto eq =
       system.solve(in.target_ratio, static_cast<std::uint64_t>(in.equilibrium_max_steps), 500);
@@ -355,9 +481,12 @@ int run(Case& c, const RunOptions& options) {
                   system.grid_ratio(), system.timestep(), pre_cracks);
     say(buf);
   }
+  snapshot();
 
   // 4. Excavation.
-  const ReferencePositions ref = ReferencePositions::capture(p);
+  excavation_ref = ReferencePositions::capture(p);
+  const ReferencePositions& ref = excavation_ref;
+  disp_ref = &excavation_ref;
   std::vector<char> core(p.size(), 0);
   for (std::size_t i = 0; i < p.size(); ++i)
     core[i] = std::hypot(p.x[i], p.y[i]) < a ? 1 : 0;
@@ -412,6 +541,9 @@ int run(Case& c, const RunOptions& options) {
     }
     system.cycle(1);
     ++final_cycles;
+    if (in.output_interval > 0 &&
+        final_cycles % static_cast<std::uint64_t>(in.output_interval) == 0)
+      snapshot();
     if (final_cycles % 500 != 0)
       continue;
     ratio = system.combined_ratio();
@@ -448,11 +580,16 @@ int run(Case& c, const RunOptions& options) {
   say("final equilibrium " + std::string(converged ? "reached" : "NOT reached") + ": " +
       std::to_string(final_cycles) + " cycles, ratio " + std::to_string(ratio));
 
-  // 5. Damage metrics (cracks after the excavation started).
+  // 5. Damage metrics (cracks after the excavation started). Cracks within 3 mean diameters of
+  // the coupling interface are the interface's artefacts (the wall skin, spec §4.5 item 2; issue
+  // 6 step 7 warns about them), not the tunnel's damaged zone: they are counted and reported but
+  // left out of the depth and orientation (a far crack weighs r^2 in the second moment, so a few
+  // of them at the interface 3.5 tunnel radii out turned the axis by up to 30 deg, measured at
+  // θ = 0). damage_orientation_all_deg keeps them.
   const int n_sectors = 36;
   std::vector<double> depth(n_sectors, 0.0);
   std::array<std::int64_t, dem::n_crack_modes> n_by_type{};
-  double mxx = 0, myy = 0, mxy = 0;
+  double mxx = 0, myy = 0, mxy = 0, axx = 0, ayy = 0, axy = 0;
   std::size_t n_exc = 0, n_near_interface = 0;
   const double margin = 3.0 * mean_d;
   for (const auto& e : log.events()) {
@@ -461,6 +598,12 @@ int run(Case& c, const RunOptions& options) {
       continue;
     ++n_exc;
     const double dx = e.x, dy = e.y; // tunnel centre at the origin
+    axx += dx * dx, ayy += dy * dy, axy += dx * dy;
+    const double dist_edge = std::min({e.x - box[0], box[1] - e.x, e.y - box[2], box[3] - e.y});
+    if (dist_edge < margin) {
+      ++n_near_interface;
+      continue;
+    }
     mxx += dx * dx, myy += dy * dy, mxy += dx * dy;
     double ang = std::atan2(dy, dx) * kDeg;
     if (ang < 0)
@@ -468,17 +611,15 @@ int run(Case& c, const RunOptions& options) {
     const int s = std::min(n_sectors - 1, static_cast<int>(ang / 10.0));
     depth[static_cast<std::size_t>(s)] =
         std::max(depth[static_cast<std::size_t>(s)], std::hypot(dx, dy) - a);
-    const double dist_edge = std::min({e.x - box[0], box[1] - e.x, e.y - box[2], box[3] - e.y});
-    if (dist_edge < margin)
-      ++n_near_interface;
   }
   // Principal (major) axis of the second moment of the crack positions about the tunnel centre.
-  double orientation = std::numeric_limits<double>::quiet_NaN();
-  if (n_exc >= 3) {
-    orientation = 0.5 * std::atan2(2.0 * mxy, mxx - myy) * kDeg;
-    if (orientation < 0)
-      orientation += 180.0;
-  }
+  auto principal_axis = [](double xx, double yy, double xy) {
+    double d = 0.5 * std::atan2(2.0 * xy, xx - yy) * kDeg;
+    return d < 0 ? d + 180.0 : d;
+  };
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double orientation = n_exc - n_near_interface >= 3 ? principal_axis(mxx, myy, mxy) : nan;
+  const double orientation_all = n_exc >= 3 ? principal_axis(axx, ayy, axy) : nan;
   // Tunnel-wall displacement: mean inward radial displacement of the particles within one mean
   // diameter of the wall.
   double ur_sum = 0.0, ur_max = 0.0;
@@ -511,31 +652,8 @@ int run(Case& c, const RunOptions& options) {
     for (int s = 0; s < n_sectors; ++s)
       f << 10 * s << "," << depth[static_cast<std::size_t>(s)] << "\n";
   }
-  if (in.vtk) {
-    const auto snap = snapshot_contacts(sim);
-    write_particles_vtp(out / "particles.vtp", p, sim.time(), &snap, &ref);
-    write_contacts_vtp(out / "contacts.vtp", p, snap, sim.time());
-    write_cracks_vtp(out / "cracks.vtp", log, mean_d, sim.time());
-    write_walls_vtp(out / "interface.vtp", sim.walls(), sim.time());
-    std::vector<double> gx, gy, ux, uy, sxx, syy, sxy;
-    for (int n = 0; n < grid.n_nodes(); ++n) {
-      gx.push_back(grid.node_x(n));
-      gy.push_back(grid.node_y(n));
-      ux.push_back(grid.displacement_x(n));
-      uy.push_back(grid.displacement_y(n));
-    }
-    std::vector<std::int64_t> quads;
-    for (int z = 0; z < grid.n_zones(); ++z) {
-      for (int q : grid.grid().zones[static_cast<std::size_t>(z)])
-        quads.push_back(q);
-      const auto st = grid.zone_stress(z);
-      sxx.push_back(st.xx), syy.push_back(st.yy), sxy.push_back(st.xy);
-    }
-    VtkArrays pd, cd;
-    pd.add_vectors("displacement", ux, uy);
-    cd.add_symmetric_tensors_2d("stress", sxx, syy, sxy);
-    write_quad_grid_vtu(out / "grid.vtu", gx, gy, quads, pd, cd, sim.time());
-  }
+  if (in.output_interval == 0 || final_cycles % static_cast<std::uint64_t>(in.output_interval) != 0)
+    snapshot(); // the final state (unless the loop just wrote it)
   const auto& cost = system.cost();
   JsonWriter j;
   j.begin_object()
@@ -558,7 +676,16 @@ int run(Case& c, const RunOptions& options) {
       .field("install_steps", install_steps)
       .field("install_stress_error", install_error)
       .field("install_cracks", install_cracks)
-      .field("coupled_equilibrium_cycles", eq.steps)
+      .field("bonding", in.bonding)
+      .field("bond_hold_steps", bond_hold_steps)
+      .field("n_flat_joints", rep.n_flat_joints)
+      .field("n_smooth_joints", rep.n_smooth_joints)
+      .field("install_cracks_near_walls", install_near_walls);
+  j.key("install_cracks_by_type").begin_object();
+  for (std::size_t m = 0; m < dem::n_crack_modes; ++m)
+    j.field(std::string(dem::crack_mode_name(static_cast<dem::CrackMode>(m))), install_by_type[m]);
+  j.end_object();
+  j.field("coupled_equilibrium_cycles", eq.steps)
       .field("coupled_equilibrium_ratio", eq.ratio)
       .field("cracks_before_excavation", pre_cracks)
       .field("excavation_cycles", final_cycles)
@@ -571,6 +698,10 @@ int run(Case& c, const RunOptions& options) {
     j.field("damage_orientation_deg", orientation);
   else
     j.key("damage_orientation_deg").null(); // fewer than 3 cracks: no principal axis
+  if (std::isfinite(orientation_all))
+    j.field("damage_orientation_all_deg", orientation_all);
+  else
+    j.key("damage_orientation_all_deg").null();
   j.field("damage_depth_m_by_sector", depth);
   j.key("n_cracks_by_type").begin_object();
   for (std::size_t m = 0; m < dem::n_crack_modes; ++m)
@@ -585,6 +716,7 @@ int run(Case& c, const RunOptions& options) {
                           system.n_cycles() - coupled_start)
       .field("coupled_steps", system.n_cycles())
       .field("timestep_s", system.timestep())
+      .field("vtk_snapshots", n_snapshots)
       .field("wall_s", since());
   j.key("cost_s")
       .begin_object()
@@ -592,6 +724,7 @@ int run(Case& c, const RunOptions& options) {
       .field("dem", cost.dem)
       .field("grid", cost.grid)
       .field("coupling", cost.coupling)
+      .field("vtk_output", vtk_seconds)
       .end_object();
   j.end_object();
   j.save(out / "summary.json");

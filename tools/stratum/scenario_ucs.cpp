@@ -13,24 +13,30 @@
 // the gauge particles on the left and right faces (those within R_max of the face); ε_lat > 0 in
 // expansion and ε_a > 0 in compression, so ν = dε_lat/dε_a.
 #include "case_file.hpp"
+#include "json_reader.hpp"
 #include "json_writer.hpp"
 #include "load_curve.hpp"
+#include "mpi_context.hpp"
 #include "platen_test.hpp"
 #include "rock_library.hpp"
 #include "scenario.hpp"
+#include "specimen_packings.hpp"
+#include "specimen_scheduler.hpp"
 
 #include "stratum/dem/genesis.hpp"
 #include "stratum/dem/parameter_check.hpp"
-
-#include <omp.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <exception>
+#include <functional>
 #include <iostream>
+#include <mutex>
 #include <numbers>
+#include <optional>
+#include <stdexcept>
 
 namespace stratum::driver {
 
@@ -48,6 +54,7 @@ struct UcsInputs {
   PlatenLoading loading;
   int max_release_steps = 3000;
   bool vtk = true;
+  double checkpoint_interval = 1800.0; ///< output.checkpoint_interval [s] (checkpoint_state.hpp)
 };
 
 struct UcsResult {
@@ -80,6 +87,7 @@ UcsInputs read_inputs(Case& c) {
   g.effective_modulus = in.rock.particle_contact.effective_modulus;
   if (std::min(g.width, g.height) < 10.0 * g.max_radius())
     c.fail("specimen.width", "width and height must be at least 10 R_max");
+  check_particle_count(c, g, "specimen.width");
   in.weak_planes = c.boolean("specimen.weak_planes", true);
   in.joint_offset = c.quantity("specimen.joint_offset", Dim::length, 0.0);
   in.max_release_steps =
@@ -93,6 +101,7 @@ UcsInputs read_inputs(Case& c) {
   in.seeds = c.integer_list("test.seeds", std::vector<std::int64_t>{1}, 1, 1'000'000'000);
   if (in.seeds.empty())
     c.fail("test.seeds", "needs at least one seed");
+  check_distinct_specimens(c, in.angles, in.seeds, "test.angles", "test.seeds");
   PlatenLoading loading_defaults;
   loading_defaults.ramp_travel = 5e-6;
   loading_defaults.platen_modulus = in.rock.particle_contact.effective_modulus;
@@ -103,6 +112,7 @@ UcsInputs read_inputs(Case& c) {
   loading_defaults.max_steps = 3'000'000;
   in.loading = read_platen_loading(c, loading_defaults);
   in.vtk = c.boolean("output.vtk", true);
+  in.checkpoint_interval = read_checkpoint_interval(c);
   c.finish();
   try {
     g.validate();
@@ -110,17 +120,6 @@ UcsInputs read_inputs(Case& c) {
     c.fail("specimen", e.what());
   }
   return in;
-}
-
-template <class F> void for_specimens(std::size_t n, int n_outer, F&& f) {
-  if (n_outer <= 1) {
-    for (std::size_t k = 0; k < n; ++k)
-      f(k);
-    return;
-  }
-#pragma omp parallel for schedule(dynamic, 1) num_threads(n_outer)
-  for (std::size_t k = 0; k < n; ++k)
-    f(k);
 }
 
 // Least-squares slope of y against x over the samples with 25-75 % of the peak stress, pre-peak.
@@ -141,154 +140,281 @@ double branch_slope(const std::vector<double>& x, const std::vector<double>& y,
   return n >= 2 && den != 0.0 ? (n * sxy - sx * sy) / den : 0.0;
 }
 
+std::string specimen_dir(double beta, std::int64_t seed) {
+  char dir[64];
+  std::snprintf(dir, sizeof dir, "beta_%02d/seed_%lld", static_cast<int>(std::lround(beta * kDeg)),
+                static_cast<long long>(seed));
+  return dir;
+}
+
+// One specimen: the joint set at β = in.angles[ia] on the packing of seed in.seeds[is], loaded
+// between the platens; outputs under out_dir/beta_XX/seed_N/. nullopt: stopped by a signal.
+std::optional<UcsResult> run_ucs_specimen(const UcsInputs& in, const dem::Packing& pk,
+                                          std::size_t ia, std::size_t is,
+                                          const RunCheckpoint& checkpoint,
+                                          const std::filesystem::path& out_dir,
+                                          const std::function<void(const LoadSample&)>& progress) {
+  const auto& g = in.genesis;
+  UcsResult u;
+  u.beta = in.angles[ia];
+  u.seed = in.seeds[is];
+  // After a signal, specimens not yet started are left for the restart (no checkpoint).
+  if (interrupt_requested())
+    return std::nullopt;
+  const SpecimenCheckpoint ck = checkpoint.for_specimen(specimen_dir(u.beta, u.seed));
+  dem::RockSpecimenParameters rp;
+  rp.particle_contact = in.rock.particle_contact;
+  rp.flat_joint = in.rock.flat_joint;
+  rp.installation = in.rock.installation;
+  rp.installation.strength_seed = 1'000'003ULL * static_cast<std::uint64_t>(u.seed) + 2;
+  rp.installation.slit_seed = 1'000'033ULL * static_cast<std::uint64_t>(u.seed) + 3;
+  rp.smooth_joint = in.rock.smooth_joint;
+  if (in.weak_planes) {
+    dem::JointSet js;
+    js.angle = u.beta;
+    js.spacing = in.rock.joint_spacing;
+    js.offset = in.joint_offset;
+    js.origin_x = g.center_x;
+    js.origin_y = g.center_y;
+    rp.joint_sets.push_back(js);
+  }
+  rp.n_threads = 1;
+  rp.max_release_steps = in.max_release_steps;
+  dem::GenesisReport rep = pk.report;
+  auto sim = dem::build_rock_specimen(pk, rp, rep);
+  // Gauge particles for the lateral strain: those within R_max of the left or right face.
+  const auto& p = sim->particles();
+  double xmin = 1e300, xmax = -1e300;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    xmin = std::min(xmin, p.x[i] - p.radius[i]);
+    xmax = std::max(xmax, p.x[i] + p.radius[i]);
+  }
+  std::vector<std::uint32_t> left, right;
+  std::vector<double> x0(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    x0[p.id[i]] = p.x[i];
+    if (p.x[i] - p.radius[i] < xmin + g.max_radius())
+      left.push_back(p.id[i]);
+    if (p.x[i] + p.radius[i] > xmax - g.max_radius())
+      right.push_back(p.id[i]);
+  }
+  const double w0 = xmax - xmin;
+  auto lateral = [&](const dem::RockSimulation& s) {
+    const auto& q = s.particles();
+    double dl = 0.0, dr = 0.0;
+    for (auto id : left)
+      dl += q.x[q.index_of(id)] - x0[id];
+    for (auto id : right)
+      dr += q.x[q.index_of(id)] - x0[id];
+    return (dr / static_cast<double>(right.size()) - dl / static_cast<double>(left.size())) / w0;
+  };
+  double ytop = -1e300, ybot = 1e300;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    ytop = std::max(ytop, p.y[i] + p.radius[i]);
+    ybot = std::min(ybot, p.y[i] - p.radius[i]);
+  }
+  const double h0 = ytop - ybot;
+  dem::CrackLog log;
+  const auto region = dem::StressRegion::circle(g.center_x, g.center_y, 0.25 * g.width);
+  const PlatenTestResult pr = run_platen_test(*sim, log, in.loading, g.center_x, 0.75 * g.width,
+                                              region, lateral, progress, ck);
+  if (pr.stop_reason == "interrupted")
+    return std::nullopt; // its checkpoint is written; no results until the restart finishes it
+  std::vector<double> strain, stress, lat;
+  for (const auto& s : pr.curve) {
+    if (s.travel > pr.peak_travel)
+      break;
+    strain.push_back(s.travel / h0);
+    stress.push_back(s.force_filtered / w0);
+    lat.push_back(s.lateral);
+  }
+  u.moduli = uniaxial_moduli(strain, stress);
+  u.nu = branch_slope(strain, lat, stress, u.moduli.peak_stress); // lateral expansion > 0
+  u.steps = pr.steps;
+  u.wall_s = pr.wall_s;
+  u.stop_reason = pr.stop_reason;
+  u.quasi_static = pr.quasi_static;
+  write_platen_outputs(out_dir / ck.specimen, pr, log, in.vtk, 2.0 * g.min_radius,
+                       ResultsMeta{checkpoint.resolved_case, static_cast<std::uint64_t>(u.seed)});
+  std::filesystem::remove(ck.file); // the results are complete: the checkpoint is stale
+  return u;
+}
+
+std::string ucs_result_json(const UcsResult& u, const std::string& specimen,
+                            const std::string& fingerprint) {
+  JsonWriter j;
+  j.begin_object()
+      .field("specimen", specimen)
+      .field("case_fingerprint", fingerprint)
+      .field("beta_rad", u.beta)
+      .field("beta_deg", u.beta * kDeg)
+      .field("seed", u.seed)
+      .field("peak_stress_Pa", u.moduli.peak_stress)
+      .field("E50_Pa", u.moduli.e50)
+      .field("E_tangent_Pa", u.moduli.e_tangent)
+      .field("nu", u.nu)
+      .field("steps", u.steps)
+      .field("wall_s", u.wall_s)
+      .field("stop_reason", u.stop_reason);
+  j.key("quasi_static")
+      .begin_object()
+      .field("force_balance_error_max", u.quasi_static.force_balance_error_max)
+      .field("unbalanced_ratio_mean", u.quasi_static.unbalanced_ratio_mean)
+      .field("kinetic_to_strain_max", u.quasi_static.kinetic_to_strain_max)
+      .field("warnings", u.quasi_static.warnings)
+      .end_object()
+      .end_object();
+  return j.str() + "\n";
+}
+
+UcsResult ucs_result_from_json(const JsonValue& v) {
+  UcsResult u;
+  u.beta = v.at("beta_rad").number();
+  u.seed = v.at("seed").integer();
+  u.moduli.peak_stress = v.at("peak_stress_Pa").number();
+  u.moduli.e50 = v.at("E50_Pa").number();
+  u.moduli.e_tangent = v.at("E_tangent_Pa").number();
+  u.nu = v.at("nu").number();
+  u.steps = v.at("steps").integer();
+  u.wall_s = v.at("wall_s").number();
+  u.stop_reason = v.at("stop_reason").text();
+  const JsonValue& q = v.at("quasi_static");
+  u.quasi_static.force_balance_error_max = q.at("force_balance_error_max").number();
+  u.quasi_static.unbalanced_ratio_mean = q.at("unbalanced_ratio_mean").number();
+  u.quasi_static.kinetic_to_strain_max = q.at("kinetic_to_strain_max").number();
+  for (const auto& w : q.at("warnings").items())
+    u.quasi_static.warnings.push_back(w.text());
+  return u;
+}
+
 int run(Case& c, const RunOptions& options) {
   const UcsInputs in = read_inputs(c);
-  prepare_output_dir(c, options);
+  RunCheckpoint checkpoint;
+  {
+    std::vector<std::string> specimens;
+    for (double beta : in.angles)
+      for (std::int64_t seed : in.seeds)
+        specimens.push_back(specimen_dir(beta, seed));
+    checkpoint = prepare_run_checkpoint(c, options, "ucs", in.checkpoint_interval, specimens);
+  }
+  if (mpi::is_root())
+    prepare_output_dir(c, options);
   install_interrupt_handlers();
   const auto t0 = std::chrono::steady_clock::now();
   const std::size_t n_seeds = in.seeds.size(), n_angles = in.angles.size();
   const std::size_t n_tasks = n_seeds * n_angles;
-  const int n_threads = std::max(1, omp_get_max_threads());
-  auto outer = [&](std::size_t n) {
-    return static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(n_threads), n));
+  // Only rank 0 talks; the other ranks' specimens are logged when their results arrive there.
+  const bool quiet = options.quiet || !mpi::is_root();
+  auto label = [&](std::size_t k) {
+    return specimen_dir(in.angles[k / n_seeds], in.seeds[k % n_seeds]);
   };
-  std::exception_ptr error;
-  std::vector<dem::Packing> packings(n_seeds);
-  for_specimens(n_seeds, outer(n_seeds), [&](std::size_t i) {
-    try {
-      dem::GenesisParameters g = in.genesis;
-      g.seed = static_cast<std::uint64_t>(in.seeds[i]);
-      g.n_threads = 1;
-      packings[i] = dem::pack_specimen(g);
-      if (!options.quiet) {
-#pragma omp critical(stratum_log)
-        std::cerr << "genesis seed " << in.seeds[i] << ": " << packings[i].report.summary() << "\n";
+  auto result_file = [&](std::size_t k) { return options.out_dir / label(k) / "ucs_result.json"; };
+  const std::string fingerprint = text_fingerprint(c.resolved_toml());
+  // Resume (issue 10): specimens whose result file holds this case's result are not run again.
+  std::vector<std::optional<std::string>> known;
+  if (options.resume || options.restart) {
+    known = find_finished_specimens(n_tasks, result_file, [&](std::size_t k, const std::string& t) {
+      try {
+        const JsonValue v = JsonValue::parse(t, result_file(k).string());
+        (void)ucs_result_from_json(v);
+        if (v.at("case_fingerprint").text() == fingerprint && v.at("specimen").text() == label(k))
+          return true;
+        std::fprintf(stderr,
+                     "resume: %s holds the result of another case; the specimen runs again\n",
+                     result_file(k).string().c_str());
+        return false;
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "resume: %s is not used (%s); the specimen runs again\n",
+                     result_file(k).string().c_str(), e.what());
+        return false;
       }
-    } catch (...) {
-#pragma omp critical(stratum_error)
-      if (!error)
-        error = std::current_exception();
-    }
-  });
-  if (error)
-    std::rethrow_exception(error);
-  ProgressReporter reporter = ProgressReporter::for_stderr(options.quiet);
-  std::vector<UcsResult> res(n_tasks);
+    });
+    if (!quiet)
+      std::fprintf(stderr, "resume: %zu of %zu specimen(s) already have results, skipping them\n",
+                   static_cast<std::size_t>(std::count_if(
+                       known.begin(), known.end(), [](const auto& t) { return t.has_value(); })),
+                   n_tasks);
+  }
+  // Genesis once per seed, over the ranks (specimen_packings.hpp).
+  std::vector<PackingJob> packing_jobs;
+  for (std::size_t is = 0; is < n_seeds; ++is) {
+    PackingJob pj;
+    pj.parameters = in.genesis;
+    pj.parameters.seed = static_cast<std::uint64_t>(in.seeds[is]);
+    pj.label = "seed_" + std::to_string(in.seeds[is]);
+    pj.dem_threads = 1;
+    pj.needed = false;
+    for (std::size_t ia = 0; ia < n_angles; ++ia)
+      if (known.empty() || !known[ia * n_seeds + is])
+        pj.needed = true;
+    packing_jobs.push_back(pj);
+  }
+  const PackingSet packings = pack_specimens(packing_jobs, quiet);
+  if (packings.interrupted)
+    return mpi::is_root() ? report_interrupted(options) : 130;
+  ProgressReporter reporter = ProgressReporter::for_stderr(quiet);
+  std::mutex reporter_mutex;
+  SpecimenSchedule s;
+  s.n_jobs = n_tasks;
+  s.known = known;
+  s.label = label;
+  s.result_file = result_file;
+  s.run = [&](const SpecimenTask& t) -> std::optional<std::string> {
+    const std::size_t ia = t.index / n_seeds, is = t.index % n_seeds;
+    if (!packings.packings[is])
+      throw std::runtime_error(packings.errors[is].empty() ? "no packing" : packings.errors[is]);
+    auto progress = [&](const LoadSample& ls) {
+      if (quiet)
+        return;
+      std::lock_guard lock(reporter_mutex);
+      ProgressSample ps;
+      ps.step = ls.step;
+      ps.time = ls.time;
+      ps.unbalanced_ratio = ls.unbalanced_ratio;
+      ps.kinetic_energy = ls.kinetic;
+      ps.n_cracks = static_cast<std::int64_t>(ls.n_cracks);
+      reporter.update(ps);
+    };
+    const std::optional<UcsResult> r =
+        run_ucs_specimen(in, *packings.packings[is], ia, is, checkpoint, options.out_dir, progress);
+    if (!r || r->stop_reason == "interrupted")
+      return std::nullopt; // incomplete: no result file, so a resume runs it again
+    return ucs_result_json(*r, label(t.index), fingerprint);
+  };
+  s.on_result = [&](std::size_t k, const std::string& text, int rank) {
+    if (quiet)
+      return;
+    const UcsResult u = ucs_result_from_json(JsonValue::parse(text, label(k)));
+    std::lock_guard lock(reporter_mutex);
+    std::fprintf(stderr,
+                 "ucs %s (rank %d): E50 = %.2f GPa, E_t = %.2f GPa, nu = %.3f, "
+                 "peak %.1f MPa, %lld steps, %.1f s, stop: %s\n",
+                 label(k).c_str(), rank, u.moduli.e50 * 1e-9, u.moduli.e_tangent * 1e-9, u.nu,
+                 u.moduli.peak_stress * 1e-6, static_cast<long long>(u.steps), u.wall_s,
+                 u.stop_reason.c_str());
+    for (const auto& w : u.quasi_static.warnings)
+      std::fprintf(stderr, "  warning: %s\n", w.c_str());
+  };
+  const ScheduleOutcome o = run_specimens(s);
+  if (o.interrupted) {
+    if (!mpi::is_root())
+      return 130;
+    const int code = report_interrupted(options);
+    report_resumable(options.out_dir);
+    return code;
+  }
+  if (!o.failures.empty()) {
+    if (mpi::is_root())
+      report_failures(options.out_dir, o.failures);
+    return kExitSpecimensFailed;
+  }
+  if (!mpi::is_root())
+    return 0; // rank 0 writes the summary and prints
+  clear_failures(options.out_dir);
+  std::vector<UcsResult> res;
+  for (std::size_t k = 0; k < n_tasks; ++k)
+    res.push_back(ucs_result_from_json(JsonValue::parse(*o.results[k], result_file(k).string())));
   const auto& g = in.genesis;
-  for_specimens(n_tasks, outer(n_tasks), [&](std::size_t k) {
-    try {
-      const std::size_t ia = k / n_seeds, is = k % n_seeds;
-      UcsResult& u = res[k];
-      u.beta = in.angles[ia];
-      u.seed = in.seeds[is];
-      dem::RockSpecimenParameters rp;
-      rp.particle_contact = in.rock.particle_contact;
-      rp.flat_joint = in.rock.flat_joint;
-      rp.installation = in.rock.installation;
-      rp.installation.strength_seed = 1'000'003ULL * static_cast<std::uint64_t>(u.seed) + 2;
-      rp.installation.slit_seed = 1'000'033ULL * static_cast<std::uint64_t>(u.seed) + 3;
-      rp.smooth_joint = in.rock.smooth_joint;
-      if (in.weak_planes) {
-        dem::JointSet js;
-        js.angle = u.beta;
-        js.spacing = in.rock.joint_spacing;
-        js.offset = in.joint_offset;
-        js.origin_x = g.center_x;
-        js.origin_y = g.center_y;
-        rp.joint_sets.push_back(js);
-      }
-      rp.n_threads = 1;
-      rp.max_release_steps = in.max_release_steps;
-      dem::GenesisReport rep = packings[is].report;
-      auto sim = dem::build_rock_specimen(packings[is], rp, rep);
-      // Gauge particles for the lateral strain: those within R_max of the left or right face.
-      const auto& p = sim->particles();
-      double xmin = 1e300, xmax = -1e300;
-      for (std::size_t i = 0; i < p.size(); ++i) {
-        xmin = std::min(xmin, p.x[i] - p.radius[i]);
-        xmax = std::max(xmax, p.x[i] + p.radius[i]);
-      }
-      std::vector<std::uint32_t> left, right;
-      std::vector<double> x0(p.size());
-      for (std::size_t i = 0; i < p.size(); ++i) {
-        x0[p.id[i]] = p.x[i];
-        if (p.x[i] - p.radius[i] < xmin + g.max_radius())
-          left.push_back(p.id[i]);
-        if (p.x[i] + p.radius[i] > xmax - g.max_radius())
-          right.push_back(p.id[i]);
-      }
-      const double w0 = xmax - xmin;
-      auto lateral = [&](const dem::RockSimulation& s) {
-        const auto& q = s.particles();
-        double dl = 0.0, dr = 0.0;
-        for (auto id : left)
-          dl += q.x[q.index_of(id)] - x0[id];
-        for (auto id : right)
-          dr += q.x[q.index_of(id)] - x0[id];
-        return (dr / static_cast<double>(right.size()) - dl / static_cast<double>(left.size())) /
-               w0;
-      };
-      double ytop = -1e300, ybot = 1e300;
-      for (std::size_t i = 0; i < p.size(); ++i) {
-        ytop = std::max(ytop, p.y[i] + p.radius[i]);
-        ybot = std::min(ybot, p.y[i] - p.radius[i]);
-      }
-      const double h0 = ytop - ybot;
-      dem::CrackLog log;
-      auto progress = [&](const LoadSample& s) {
-#pragma omp critical(stratum_progress)
-        {
-          ProgressSample ps;
-          ps.step = s.step;
-          ps.time = s.time;
-          ps.unbalanced_ratio = s.unbalanced_ratio;
-          ps.kinetic_energy = s.kinetic;
-          ps.n_cracks = static_cast<std::int64_t>(s.n_cracks);
-          reporter.update(ps);
-        }
-      };
-      const auto region = dem::StressRegion::circle(g.center_x, g.center_y, 0.25 * g.width);
-      const PlatenTestResult pr = run_platen_test(*sim, log, in.loading, g.center_x, 0.75 * g.width,
-                                                  region, lateral, progress);
-      std::vector<double> strain, stress, lat;
-      for (const auto& s : pr.curve) {
-        if (s.travel > pr.peak_travel)
-          break;
-        strain.push_back(s.travel / h0);
-        stress.push_back(s.force_filtered / w0);
-        lat.push_back(s.lateral);
-      }
-      u.moduli = uniaxial_moduli(strain, stress);
-      u.nu = branch_slope(strain, lat, stress, u.moduli.peak_stress); // lateral expansion > 0
-      u.steps = pr.steps;
-      u.wall_s = pr.wall_s;
-      u.stop_reason = pr.stop_reason;
-      u.quasi_static = pr.quasi_static;
-      char dir[64];
-      std::snprintf(dir, sizeof dir, "beta_%02d/seed_%lld",
-                    static_cast<int>(std::lround(u.beta * kDeg)), static_cast<long long>(u.seed));
-      write_platen_outputs(options.out_dir / dir, pr, log, in.vtk, 2.0 * g.min_radius);
-      if (!options.quiet) {
-#pragma omp critical(stratum_log)
-        {
-          std::fprintf(stderr,
-                       "ucs beta = %.1f deg, seed %lld: E50 = %.2f GPa, E_t = %.2f GPa, nu = %.3f, "
-                       "peak %.1f MPa, %lld steps, %.1f s, stop: %s\n",
-                       u.beta * kDeg, static_cast<long long>(u.seed), u.moduli.e50 * 1e-9,
-                       u.moduli.e_tangent * 1e-9, u.nu, u.moduli.peak_stress * 1e-6,
-                       static_cast<long long>(u.steps), u.wall_s, u.stop_reason.c_str());
-          for (const auto& w : u.quasi_static.warnings)
-            std::fprintf(stderr, "  warning: %s\n", w.c_str());
-        }
-      }
-    } catch (...) {
-#pragma omp critical(stratum_error)
-      if (!error)
-        error = std::current_exception();
-    }
-  });
-  if (error)
-    std::rethrow_exception(error);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   // Mean over seeds per angle.
   std::vector<double> deg, e50, et, nu, peak;
@@ -374,7 +500,7 @@ int run(Case& c, const RunOptions& options) {
 Scenario make_ucs_scenario() {
   return {"ucs",
           "uniaxial compression of one rock at weak-plane angles beta: E50, E_t, nu (issue 4)",
-          [](Case& c) { (void)read_inputs(c); }, run};
+          [](Case& c) { (void)read_inputs(c); }, run, true};
 }
 
 } // namespace stratum::driver

@@ -265,6 +265,43 @@ void write_segments_vtp(const std::filesystem::path& file, std::span<const doubl
   write_data<vtkXMLPolyDataWriter>(file, poly);
 }
 
+void write_lines_vtp(const std::filesystem::path& file, std::span<const double> x,
+                     std::span<const double> y, std::span<const std::int64_t> lines,
+                     const VtkArrays& point_data, const VtkArrays& cell_data, double time) {
+  check_same(x.size(), y.size(), file, "x and y");
+  if (lines.size() % 2 != 0)
+    throw std::invalid_argument("VTK output " + file.string() + ": line connectivity has " +
+                                std::to_string(lines.size()) + " entries, not a multiple of 2");
+  const auto n_points = static_cast<vtkIdType>(x.size());
+  const auto n_lines = static_cast<vtkIdType>(lines.size() / 2);
+  vtkNew<vtkPoints> pts;
+  pts->SetDataTypeToDouble();
+  pts->SetNumberOfPoints(n_points);
+  for (vtkIdType i = 0; i < n_points; ++i)
+    pts->SetPoint(i, x[static_cast<std::size_t>(i)], y[static_cast<std::size_t>(i)], 0.0);
+  vtkNew<vtkCellArray> cells;
+  cells->AllocateExact(n_lines, 2 * n_lines);
+  for (vtkIdType c = 0; c < n_lines; ++c) {
+    vtkIdType ids[2];
+    for (int k = 0; k < 2; ++k) {
+      const std::int64_t id = lines[static_cast<std::size_t>(2 * c + k)];
+      if (id < 0 || id >= n_points)
+        throw std::invalid_argument("VTK output " + file.string() + ": line " + std::to_string(c) +
+                                    " refers to point " + std::to_string(id) + " of " +
+                                    std::to_string(n_points));
+      ids[k] = static_cast<vtkIdType>(id);
+    }
+    cells->InsertNextCell(2, ids);
+  }
+  vtkNew<vtkPolyData> poly;
+  poly->SetPoints(pts);
+  poly->SetLines(cells);
+  attach(poly->GetPointData(), point_data, x.size(), file, "point");
+  attach(poly->GetCellData(), cell_data, static_cast<std::size_t>(n_lines), file, "cell");
+  add_time(poly, time, file);
+  write_data<vtkXMLPolyDataWriter>(file, poly);
+}
+
 void write_quad_grid_vtu(const std::filesystem::path& file, std::span<const double> node_x,
                          std::span<const double> node_y, std::span<const std::int64_t> quads,
                          const VtkArrays& point_data, const VtkArrays& cell_data, double time) {

@@ -75,6 +75,12 @@ void write_segments_vtp(const std::filesystem::path& file, std::span<const doubl
                         std::span<const double> y0, std::span<const double> x1,
                         std::span<const double> y1, const VtkArrays& cell_data, double time);
 
+/// Lines between shared points (.vtp): `lines` holds 2 point indices per line cell. Point data
+/// has one tuple per point, cell data one per line (the coupling interface: nodes and segments).
+void write_lines_vtp(const std::filesystem::path& file, std::span<const double> x,
+                     std::span<const double> y, std::span<const std::int64_t> lines,
+                     const VtkArrays& point_data, const VtkArrays& cell_data, double time);
+
 /// An unstructured quadrilateral grid (.vtu, VTK_QUAD cells): `quads` holds 4 node indices per cell
 /// in counter-clockwise order.
 void write_quad_grid_vtu(const std::filesystem::path& file, std::span<const double> node_x,

@@ -34,28 +34,72 @@ struct LinearLoop {
 
   template <bool Track>
   void run(std::size_t begin, std::size_t end, double& sum_strain, double& sum_friction) const {
+    // Local copies of the pointers: restrict on struct members does not stop the compiler from
+    // reloading them from *this after every store through out/fs (measured in the profile).
+    const std::uint32_t* __restrict ia = i1;
+    const std::uint32_t* __restrict ib = i2;
+    const double* __restrict px = x;
+    const double* __restrict py = y;
+    const double* __restrict pvx = vx;
+    const double* __restrict pvy = vy;
+    const double* __restrict pw = w;
+    const double* __restrict pr = r;
+    double* __restrict pfs = fs;
+    double* __restrict po = out;
+    const double c_two_estar = two_estar, c_inv_kappa = inv_kappa;
+    const double c_k_over = kappa_over_two_estar, c_mu = mu, c_dt = dt;
     double s_strain = 0.0, s_friction = 0.0; // local sums: written back once
     for (std::size_t c = begin; c < end; ++c) {
-      const std::uint32_t a = i1[c], b = i2[c];
-      const double ra = r[a], rb = r[b];
+      const std::uint32_t a = ia[c], b = ib[c];
+      const double ra = pr[a], rb = pr[b];
       // k_n = E* 2 min(R) / (R1 + R2) (spec §2.1), computed here rather than stored: it saves
       // 8 bytes per contact, the radii are loaded anyway, and it follows radius changes. One
       // division gives both k_n and 1/k_s: q = 1 / (min(R) (R1 + R2)).
       const double rmin = std::min(ra, rb), rsum = ra + rb;
-      const double q = 1.0 / (rmin * rsum);
-      const double kn = two_estar * rmin * rmin * q;
-      const double inv_ks = kappa_over_two_estar * rsum * rsum * q;
-      double strain = 0.0, friction = 0.0;
-      const PairKinematics k{x[a], y[a], vx[a], vy[a], w[a], ra,
-                             x[b], y[b], vx[b], vy[b], w[b], rb};
-      const ContactForce f = linear_contact_force(k, kn, kn * inv_kappa, inv_ks, mu, dt, fs[c],
-                                                  Track, strain, friction);
-      double* o = out + 4 * c;
-      o[0] = f.fx, o[1] = f.fy, o[2] = f.m1, o[3] = f.m2;
-      if constexpr (Track) {
-        s_strain += strain;
-        s_friction += friction;
+      const double dx = px[b] - px[a], dy = py[b] - py[a];
+      const double dist2 = dx * dx + dy * dy;
+      double* o = po + 4 * c;
+      // The arithmetic of linear_contact_force (linear.hpp), inlined on local pointers. A
+      // branch-free variant (open pairs computing the touching formulas and selecting zero) was
+      // measured 12 % slower: the branch is well predicted in a packing at rest.
+      if (!(dist2 < rsum * rsum)) { // open (also NaN positions, which then stay visible)
+        if constexpr (Track) {
+          // The shear spring's energy is released when the contact opens (F_s is forgotten).
+          const double fs_old = pfs[c];
+          if (fs_old != 0.0) {
+            const double q = 1.0 / (rmin * rsum);
+            s_friction += 0.5 * fs_old * fs_old * (c_k_over * rsum * rsum * q);
+          }
+        }
+        pfs[c] = 0.0;
+        o[0] = 0.0, o[1] = 0.0, o[2] = 0.0, o[3] = 0.0;
+        continue;
       }
+      const double q = 1.0 / (rmin * rsum);
+      const double kn = c_two_estar * rmin * rmin * q;
+      const double inv_ks = c_k_over * rsum * rsum * q;
+      const double ks = kn * c_inv_kappa;
+      const double dist = std::sqrt(dist2), inv = 1.0 / dist;
+      const double nx = dx * inv, ny = dy * inv; // t = (-ny, nx)
+      const double gap = dist - rsum;
+      const double d1 = ra + 0.5 * gap, d2 = rb + 0.5 * gap;
+      const double ut =
+          -(pvx[b] - pvx[a]) * ny + (pvy[b] - pvy[a]) * nx - (pw[a] * d1 + pw[b] * d2);
+      const double fn = -kn * gap;
+      const double trial = pfs[c] - ks * ut * c_dt;
+      const double cap = c_mu * fn;
+      const double fs_new = std::abs(trial) > cap ? std::copysign(cap, trial) : trial;
+      if constexpr (Track) {
+        // As in linear_contact_force: slip work = |capped force| x slip.
+        if (fs_new != trial)
+          s_friction += cap * (std::abs(trial) - cap) * inv_ks;
+        s_strain += 0.5 * (fn * (-gap) + fs_new * fs_new * inv_ks);
+      }
+      pfs[c] = fs_new;
+      o[0] = fn * nx - fs_new * ny;
+      o[1] = fn * ny + fs_new * nx;
+      o[2] = -d1 * fs_new;
+      o[3] = -d2 * fs_new;
     }
     sum_strain += s_strain;
     sum_friction += s_friction;

@@ -9,9 +9,12 @@
 // indices for the hot loop; the simulation refreshes those indices after every permutation.
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace stratum::dem {
+
+class StateArchive; // simulation_state.hpp
 
 class ParticleStore {
 public:
@@ -58,6 +61,11 @@ public:
 
   /// Incremented by every add() and set_radius().
   std::uint64_t radius_version() const { return radius_version_; }
+
+  /// Every array in storage order under `prefix` (checkpoints, simulation_state.hpp); load
+  /// replaces the whole store and throws StateError for missing or inconsistent entries.
+  void save_state(const std::string& prefix, StateArchive& archive) const;
+  void load_state(const std::string& prefix, const StateArchive& archive);
 
 private:
   std::vector<std::uint32_t> index_of_id_; ///< stable id -> storage index

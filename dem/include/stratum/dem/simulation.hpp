@@ -28,6 +28,7 @@
 #include "stratum/dem/contact_store.hpp"
 #include "stratum/dem/models/linear.hpp"
 #include "stratum/dem/particles.hpp"
+#include "stratum/dem/simulation_state.hpp"
 #include "stratum/dem/walls.hpp"
 
 #include <array>
@@ -38,6 +39,7 @@
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <tuple>
 #include <type_traits>
 #include <utility>
@@ -197,13 +199,22 @@ protected:
   void layout_(const std::vector<ContactPairs*>& views);
   /// Computes dt from the global stiffness arrays (filled by the batches' stiffness()).
   void update_timestep_();
-  void compute_wall_forces_(const UpdateContext& ctx, BatchEnergy& energy);
+  /// Ball-wall contacts; dt is the timestep of the contact increments (the last step's dt, see
+  /// update_contacts_).
+  void compute_wall_forces_(const UpdateContext& ctx, BatchEnergy& energy, double dt);
   void gather_();
   /// Leapfrog with local damping; with gather = true it first sums each particle's contact forces
   /// (the same fixed order as gather_), fusing the two passes over the particles.
   void integrate_(bool gather);
   void finish_step_();
   UpdateContext context_() const;
+  // Checkpoint state (simulation_state.hpp, defined in simulation_state.cpp): particles, walls,
+  // wall contacts, neighbour-search state, step, time, dt, energies and the last step's forces;
+  // finish_load_state_ lays the contacts out again (as the straight run has them) once the batches
+  // are loaded.
+  void save_core_state_(StateArchive& archive) const;
+  void load_core_state_(const StateArchive& archive);
+  void finish_load_state_(const std::vector<ContactPairs*>& views, const StateArchive& archive);
 
   SimulationSettings settings_;
   ParticleStore particles_;
@@ -219,7 +230,8 @@ protected:
   std::vector<double> ckn_, cks_, ckb_;
   // per-particle gather lists (CSR): entry = 2 * global contact + side (0 = piece 1, 1 = piece 2),
   // so that the moment of the entry is cf_[2 * entry + 2]
-  std::vector<std::uint32_t> gather_start_, gather_entry_;
+  // gather_mid_[i] splits particle i's entries into piece-1 and piece-2 parts (layout_)
+  std::vector<std::uint32_t> gather_start_, gather_mid_, gather_entry_;
   bool layout_dirty_ = true;
 
   // ball-wall contacts (SoA), rebuilt at neighbour rebuilds with history carried over
@@ -245,6 +257,12 @@ protected:
   bool started_ = false;
   bool timestep_due_ = true;
   std::uint64_t last_timestep_update_ = 0;
+  /// (timestep, density_scaling_timestep, safety_factor) of the last timestep update: changing one
+  /// between steps forces an update at the next step (switching density scaling off used to run
+  /// up to timestep_interval steps at the scaled dt with real masses, issue 9). Not valid before
+  /// the first update (nor after loading a checkpoint: no spurious update).
+  std::array<double, 3> timestep_settings_{};
+  bool timestep_settings_valid_ = false;
   EnergyBudget energy_;
   std::vector<std::array<double, 5>> part_; ///< integration block sums (kept to avoid reallocation)
   double step_strain_ = 0.0, step_friction_ = 0.0;
@@ -325,6 +343,44 @@ public:
       step();
   }
 
+  /// Writes the complete state (simulation_state.hpp) into `archive`, between steps.
+  void save_state(StateArchive& archive) const {
+    save_core_state_(archive);
+    std::string keywords;
+    for_each_batch_([&](auto I, const auto& b) {
+      b.save_state(batch_prefix_(decltype(I)::value, b.keyword), archive);
+      keywords += std::string(b.keyword) + "\n";
+    });
+    archive.put_text("batch/keywords", keywords);
+  }
+
+  /// Replaces the state by that of `archive` (written by save_state of a simulation of the same
+  /// batch list, built from the same case: model parameters, settings and the new-pair policy are
+  /// this simulation's). The next step() then continues the saved run bitwise. Throws StateError
+  /// naming the entry for a missing, mistyped or inconsistent entry or another batch list.
+  void load_state(const StateArchive& archive) {
+    std::string keywords;
+    for_each_batch_([&](auto, const auto& b) { keywords += std::string(b.keyword) + "\n"; });
+    if (archive.text("batch/keywords") != keywords)
+      throw StateError("state archive: batch list '" + archive.text("batch/keywords") +
+                       "' differs from this simulation's '" + keywords + "'");
+    load_core_state_(archive);
+    const std::size_t n = particles_.size();
+    for_each_batch_([&](auto I, auto& b) {
+      b.load_state(batch_prefix_(decltype(I)::value, b.keyword), archive, n);
+    });
+    // The registry is a lookup table: rebuilt from the batches (a pair flagged for erasure has
+    // been re-installed elsewhere, see install_contact).
+    registry_.clear();
+    for_each_batch_([&](auto I, const auto& b) {
+      for (std::size_t k = 0; k < b.pairs.size(); ++k)
+        if (!b.pairs.erase_flag[k])
+          registry_.set(b.pairs.key(k),
+                        PairSlot{std::uint32_t(decltype(I)::value), std::uint32_t(k)});
+    });
+    finish_load_state_(pair_views_(), archive);
+  }
+
   /// Reorders particle storage (new slot k holds old slot new_to_old[k]) and refreshes every
   /// batch's cached storage indices; contact history is keyed by stable ids and is unaffected.
   void permute_particles(const std::vector<std::uint32_t>& new_to_old) {
@@ -353,22 +409,34 @@ private:
     apply_erasures_(); // from installations
     if (layout_dirty_)
       layout_(pair_views_());
+    // The contact increments are v(t - dt/2) times the dt that took the positions from t - dt to
+    // t, i.e. the last step's dt, not the one about to be used: with the new dt, every timestep
+    // change (an automatic update, switching density scaling on) shifted the shear springs and
+    // bend rotations away from the positions, so the static equilibrium depended on the dt
+    // history (issue 9 hard case 4). Before the first step there is no last step.
+    const double dt_last = dt_;
+    if (timestep_settings_valid_ &&
+        timestep_settings_ != std::array<double, 3>{settings_.timestep,
+                                                    settings_.density_scaling_timestep,
+                                                    settings_.safety_factor})
+      timestep_due_ = true;
     if (timestep_due_) {
       fallback_modulus_ = linear().model.effective_modulus;
       collect_stiffness_();
       update_timestep_();
     }
+    const double dt_inc = dt_last > 0.0 ? dt_last : dt_;
     const UpdateContext ctx = context_();
     BatchEnergy total;
     for_each_batch_([&](auto I, auto& b) {
       const std::size_t off = offsets_[decltype(I)::value];
       ForceSpan out{cf_.data() + 4 * off, b.pairs.size()};
       BatchEnergy e;
-      b.update(particles_, dt_, ctx, out, e);
+      b.update(particles_, dt_inc, ctx, out, e);
       total.strain += e.strain;
       total.friction += e.friction;
     });
-    compute_wall_forces_(ctx, total);
+    compute_wall_forces_(ctx, total, dt_inc);
     step_strain_ = total.strain;
     step_friction_ = total.friction;
     energy_.strain = total.strain;
@@ -386,6 +454,15 @@ private:
       (f(std::integral_constant<std::size_t, I>{}, std::get<I>(batches_)), ...);
     }
     (std::make_index_sequence<n_batches>{});
+  }
+  template <class F> void for_each_batch_(F&& f) const {
+    [&]<std::size_t... I>(std::index_sequence<I...>) {
+      (f(std::integral_constant<std::size_t, I>{}, std::get<I>(batches_)), ...);
+    }
+    (std::make_index_sequence<n_batches>{});
+  }
+  static std::string batch_prefix_(std::size_t index, std::string_view keyword) {
+    return "batch/" + std::to_string(index) + "_" + std::string(keyword) + "/";
   }
 
   std::vector<ContactPairs*> pair_views_() {

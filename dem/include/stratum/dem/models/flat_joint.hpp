@@ -43,6 +43,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -92,7 +93,7 @@ inline ElementResultant flat_joint_bonded_element(double a, double b, double the
   const double w = b - a;
   const double xe = 0.5 * (a + b);
   const double ue = theta_b * xe - gs;
-  return {kn * w * ue, -kn * (ue * w * xe + theta_b * w * w * w / 12.0)};
+  return {kn * w * ue, -kn * (ue * w * xe + theta_b * w * w * w * (1.0 / 12.0))};
 }
 
 /// Unbonded element: traction k_n max(u(ξ), 0), closed form also when u changes sign in [a, b].
@@ -185,6 +186,11 @@ public:
   /// True while any element is bonded.
   bool is_bonded(std::size_t c) const { return n_bonded_elements(c) > 0; }
 
+  /// Per-contact and per-element history under `prefix` (checkpoints, simulation_state.hpp); load
+  /// checks that the archive has n_contacts contacts of this model's n_elements.
+  void save_state(const std::string& prefix, StateArchive& archive) const;
+  void load_state(const std::string& prefix, const StateArchive& archive, std::size_t n_contacts);
+
 private:
   void keep_first_(std::size_t n_keep);
 
@@ -206,14 +212,14 @@ inline double flat_joint_element_normal_energy(double a, double b, double theta_
                                                double kn, bool bonded) {
   const double ua = theta_b * a - gs, ub = theta_b * b - gs;
   if (bonded || (ua >= 0.0 && ub >= 0.0)) {
-    return 0.5 * kn * (b - a) * (ua * ua + ua * ub + ub * ub) / 3.0;
+    return 0.5 * kn * (b - a) * (ua * ua + ua * ub + ub * ub) * (1.0 / 3.0);
   }
   if (ua <= 0.0 && ub <= 0.0) {
     return 0.0;
   }
   const double umax = ub > 0.0 ? ub : ua;
   const double ell = std::abs((ub > 0.0 ? b : a) - gs / theta_b);
-  return 0.5 * kn * umax * umax * ell / 3.0;
+  return 0.5 * kn * umax * umax * ell * (1.0 / 3.0);
 }
 
 template <bool track_energy>
@@ -231,6 +237,9 @@ inline ContactForce FlatJointModel::update(std::size_t c, const PairKinematics& 
   const double kn = kn_[c];
   const double w = 2.0 * rb * inv_nr_;
   const double ksw = kn * inv_kappa_ * w;
+  // Divisions hoisted out of the element loop (they dominated its cost): 1/ksw for the energies,
+  // and the strength tests below are written on forces (σ w, τ w) instead of stresses.
+  const double inv_ksw = 1.0 / ksw;
   const double sc = sigma_c_[c];
   const double coh = coh_[c];
   const std::size_t base = c * static_cast<std::size_t>(nr_);
@@ -246,13 +255,14 @@ inline ContactForce FlatJointModel::update(std::size_t c, const PairKinematics& 
     double fs = fs_trial;
     bool loaded = true; // false once a tension break has zeroed the element for this step
     if (bonded) {
-      const double sig = r.fn / w; // centroid stress, compression positive (spec §3.6)
-      const double tau = std::abs(fs) / w;
-      if (-sig >= sc) {
+      // Centroid stresses σ = F_n / w (compression positive) and τ = |F_s| / w (spec §3.6); the
+      // tests -σ ≥ σ_c and τ ≥ c + σ tan φ are multiplied through by w > 0.
+      const double fn_e = r.fn;
+      if (-fn_e >= sc * w) {
         state_[i] = FlatJointElementState::broken_tension;
         if constexpr (track_energy) {
           dissipated += flat_joint_element_normal_energy(a, b, thb, gs, kn, true) +
-                        0.5 * fs_trial * fs_trial / ksw;
+                        0.5 * fs_trial * fs_trial * inv_ksw;
         }
         r = {};
         fs = 0.0;
@@ -260,7 +270,7 @@ inline ContactForce FlatJointModel::update(std::size_t c, const PairKinematics& 
         const double xe = 0.5 * (a + b);
         breaks.push_back(
             {c, e, CrackMode::flat_joint_tension, f.xc + xe * f.tx, f.yc + xe * f.ty, f.nx, f.ny});
-      } else if (tau >= coh + sig * tan_phi_) {
+      } else if (std::abs(fs) >= coh * w + fn_e * tan_phi_) {
         state_[i] = FlatJointElementState::broken_shear;
         const double cap = p_.shear_break_drops_to_zero ? 0.0 : mu_ * std::max(r.fn, 0.0);
         fs = std::copysign(std::min(std::abs(fs), cap), fs);
@@ -275,10 +285,20 @@ inline ContactForce FlatJointModel::update(std::size_t c, const PairKinematics& 
     }
     if constexpr (track_energy) {
       if (loaded) {
-        // Energy removed by the Coulomb cap (or by a shear break), as in linear_contact_force:
-        // this closes the energy balance increment by increment.
-        dissipated += 0.5 * (fs_trial * fs_trial - fs * fs) / ksw;
-        strain += flat_joint_element_normal_energy(a, b, thb, gs, kn, bonded) + 0.5 * fs * fs / ksw;
+        // Energy lost in this update, as in linear_contact_force, so that the balance closes
+        // increment by increment. An open unbonded element releases the shear spring energy it
+        // stored (its trial increment was never stored: booking ½ fs_trial²/ksw here charged
+        // ½ ksw Δδ_s² every step to every gapped element, issue 9 hard case 1); Coulomb slip
+        // dissipates force × slip (the elastic-loss form overcounts by ½ ksw slip², see
+        // linear.hpp); a shear break releases the elastic drop.
+        if (!bonded && r.fn <= 0.0)
+          dissipated += 0.5 * fs_[i] * fs_[i] * inv_ksw;
+        else if (!bonded)
+          dissipated += std::abs(fs) * (std::abs(fs_trial) - std::abs(fs)) * inv_ksw;
+        else
+          dissipated += 0.5 * (fs_trial * fs_trial - fs * fs) * inv_ksw;
+        strain +=
+            flat_joint_element_normal_energy(a, b, thb, gs, kn, bonded) + 0.5 * fs * fs * inv_ksw;
       }
     }
     fs_[i] = fs;
@@ -319,6 +339,9 @@ struct FlatJointBatch {
   void keep_only(std::span<const std::uint32_t> keep);
   /// Breaks of the last update, in contact order (also recorded in crack_log when set).
   const std::vector<BondBreak>& last_breaks() const { return last_breaks_; }
+  /// Pairs and model history under `prefix` (checkpoints, simulation_state.hpp).
+  void save_state(const std::string& prefix, StateArchive& archive) const;
+  void load_state(const std::string& prefix, const StateArchive& archive, std::size_t n_particles);
 
 private:
   std::vector<std::vector<BondBreak>> block_breaks_;

@@ -16,6 +16,7 @@
 
 #include <cmath>
 #include <span>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -105,6 +106,9 @@ struct LinearBatch {
   void keep_only(std::span<const std::uint32_t> keep);
   /// Number of pairs that are touching (g_c < 0) at the current positions.
   std::size_t n_touching(const ParticleStore& p) const;
+  /// Pairs and shear forces under `prefix` (checkpoints, simulation_state.hpp).
+  void save_state(const std::string& prefix, StateArchive& archive) const;
+  void load_state(const std::string& prefix, const StateArchive& archive, std::size_t n_particles);
 };
 
 } // namespace stratum::dem

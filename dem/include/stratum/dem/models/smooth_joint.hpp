@@ -40,6 +40,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -121,6 +122,10 @@ public:
   SmoothJointState state(std::size_t c) const { return state_[c]; }
   bool is_bonded(std::size_t c) const { return state_[c] == SmoothJointState::bonded; }
 
+  /// Per-contact history under `prefix` (checkpoints, simulation_state.hpp).
+  void save_state(const std::string& prefix, StateArchive& archive) const;
+  void load_state(const std::string& prefix, const StateArchive& archive, std::size_t n_contacts);
+
 private:
   SmoothJointParameters p_;
   double tan_phi_, tan_psi_;
@@ -145,8 +150,11 @@ inline ContactForce SmoothJointModel::update(std::size_t c, const PairKinematics
   double fs = fs_trial;
   double fn = kn * dn;
   const double mu = p_.friction_coefficient;
+  // Energy lost in this update: 0 elastic drop, 1 booked at the break, 2 open, 3 slip.
+  [[maybe_unused]] int lost = 0;
   if (state_[c] == SmoothJointState::bonded) {
     if (fn <= -p_.tensile_strength * a) {
+      lost = 1;
       state_[c] = SmoothJointState::broken_tension;
       if constexpr (track_energy) {
         dissipated += 0.5 * (fn * fn / kn + fs * fs / ks);
@@ -160,18 +168,28 @@ inline ContactForce SmoothJointModel::update(std::size_t c, const PairKinematics
       breaks.push_back({c, 0, CrackMode::smooth_joint_shear, f.xc, f.yc, njx, njy});
     }
   } else if (dn <= 0.0) {
+    lost = 2;
     fn = 0.0;
     fs = 0.0;
   } else if (std::abs(fs) > mu * fn) {
+    lost = 3;
     const double slip = (std::abs(fs) - mu * fn) / ks;
     fs = std::copysign(mu * fn, fs);
     dn += slip * tan_psi_; // dilation (spec §4.5)
     fn = kn * dn;
   }
   if constexpr (track_energy) {
-    // Shear energy removed by the Coulomb cap (as in linear_contact_force); the normal energy
-    // added by dilation is work of the particles and shows in the stored strain energy.
-    dissipated += 0.5 * (fs_trial * fs_trial - fs * fs) / ks;
+    // Shear energy lost, as in linear_contact_force: an open joint releases the shear energy it
+    // stored (its trial increment was never stored: booking ½ fs_trial²/ks charged ½ ks Δδ_s²
+    // every step to every open joint, and a tension break booked its shear energy twice; issue 9
+    // hard case 1); slip dissipates force × slip; a shear break releases the elastic drop. The
+    // normal energy added by dilation is work of the particles and shows in the strain energy.
+    if (lost == 2)
+      dissipated += 0.5 * fs_[c] * fs_[c] / ks;
+    else if (lost == 3)
+      dissipated += std::abs(fs) * (std::abs(fs_trial) - std::abs(fs)) / ks;
+    else if (lost == 0)
+      dissipated += 0.5 * (fs_trial * fs_trial - fs * fs) / ks;
     if (fn != 0.0 || fs != 0.0) {
       strain += 0.5 * (fn * fn / kn + fs * fs / ks);
     }
@@ -211,6 +229,9 @@ struct SmoothJointBatch {
   void add_contact(const NewPair& np, const ParticleStore& p);
   void keep_only(std::span<const std::uint32_t> keep);
   const std::vector<BondBreak>& last_breaks() const { return last_breaks_; }
+  /// Pairs and model history under `prefix` (checkpoints, simulation_state.hpp).
+  void save_state(const std::string& prefix, StateArchive& archive) const;
+  void load_state(const std::string& prefix, const StateArchive& archive, std::size_t n_particles);
 
 private:
   std::vector<std::vector<BondBreak>> block_breaks_;
