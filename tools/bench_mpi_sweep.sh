@@ -30,7 +30,9 @@ vtk = false
 EOF
 
 # Container-friendly Open MPI settings (shared memory without CMA); root needs the allow flag.
-mpi=(mpirun --mca btl self,vader --mca btl_vader_single_copy_mechanism none)
+# --bind-to none: Open MPI binds each rank to one core by default, so a rank's scheduler thread and
+# its specimen thread share that core (measured on 1 rank: +3.4 % run time bound, +1.2 % unbound).
+mpi=(mpirun --mca btl self,vader --mca btl_vader_single_copy_mechanism none --bind-to none)
 if [[ $(id -u) -eq 0 ]]; then mpi+=(--allow-run-as-root); fi
 
 # On a loaded machine the wall time measures the share of the CPU a run gets, not its work: the CPU
