@@ -5,7 +5,6 @@
 
 #include <cstdlib>
 #include <map>
-#include <regex>
 #include <stdexcept>
 #include <string>
 
@@ -18,16 +17,41 @@ struct Target {
 };
 
 /// The `targets` objects of a calibration summary.json, by name. The writer (json_writer.hpp)
-/// emits each as name, target, achieved, rel_error, tolerance, met in that order.
+/// emits each as name, target, achieved, rel_error, tolerance, met in that order. (Plain string
+/// search, not <regex>: GCC 12 reports a false -Wmaybe-uninitialized inside <regex> under the
+/// sanitizer flags of the asan preset.)
 inline std::map<std::string, Target> read_targets(const std::string& json) {
-  static const std::regex re(
-      R"re("name": "([A-Za-z0-9_]+)",\s*"target": ([-+0-9.eE]+),\s*"achieved": ([-+0-9.eE]+),\s*"rel_error": ([-+0-9.eE]+),\s*"tolerance": ([-+0-9.eE]+),\s*"met": (true|false))re");
   std::map<std::string, Target> out;
-  for (auto it = std::sregex_iterator(json.begin(), json.end(), re); it != std::sregex_iterator();
-       ++it) {
-    const auto& m = *it;
-    out[m[1]] = {std::stod(m[2]), std::stod(m[3]), std::stod(m[4]), std::stod(m[5]),
-                 m[6] == "true"};
+  const std::string name_key = "\"name\": \"";
+  auto number_after = [&](std::size_t from, const std::string& key, std::size_t& end) {
+    const auto k = json.find("\"" + key + "\": ", from);
+    if (k == std::string::npos)
+      throw std::runtime_error("summary.json: no " + key + " after position " +
+                               std::to_string(from));
+    const char* begin = json.c_str() + k + key.size() + 4;
+    char* stop = nullptr;
+    const double v = std::strtod(begin, &stop);
+    end = static_cast<std::size_t>(stop - json.c_str());
+    return v;
+  };
+  for (auto pos = json.find(name_key); pos != std::string::npos;
+       pos = json.find(name_key, pos + 1)) {
+    const auto name_begin = pos + name_key.size();
+    const auto name_end = json.find('"', name_begin);
+    // Only the target objects have a "target" field right after the name (after `",` and
+    // white space).
+    const auto next = json.find_first_not_of(" \t\r\n", name_end + 2);
+    if (next == std::string::npos || json.compare(next, 9, "\"target\":") != 0)
+      continue;
+    Target t;
+    std::size_t end = name_end;
+    t.target = number_after(end, "target", end);
+    t.achieved = number_after(end, "achieved", end);
+    t.rel_error = number_after(end, "rel_error", end);
+    t.tolerance = number_after(end, "tolerance", end);
+    const auto m = json.find("\"met\": ", end);
+    t.met = m != std::string::npos && json.compare(m + 7, 4, "true") == 0;
+    out[json.substr(name_begin, name_end - name_begin)] = t;
   }
   return out;
 }
