@@ -13,6 +13,7 @@
 #include "atomic_file.hpp"
 #include "calibration_stages.hpp"
 #include "case_file.hpp"
+#include "mpi_context.hpp"
 #include "progress.hpp"
 
 #include <CLI/CLI.hpp>
@@ -56,15 +57,22 @@ void register_calibrate_command(CLI::App& app, std::function<int()>& action) {
     const CalibrationInputs in = read_calibration_inputs(c); // throws CaseError: exit 2
     install_interrupt_handlers();
     CalibrationResult r;
+    // Under mpirun every rank runs the same search; the specimen tests of each step are spread
+    // over the ranks (calibration_stages.cpp). Only rank 0 talks and writes.
+    const bool root = mpi::is_root();
     try {
-      r = run_calibration(in, opts->evaluate, opts->quiet);
+      r = run_calibration(in, opts->evaluate, opts->quiet || !root);
     } catch (const CalibrationInterrupted&) {
-      std::fprintf(stderr,
-                   "stratum: interrupted by signal %d; the calibration is incomplete, so %s holds "
-                   "no summary.json\n",
-                   interrupt_signal(), out.string().c_str());
+      if (root)
+        std::fprintf(
+            stderr,
+            "stratum: interrupted by signal %d; the calibration is incomplete, so %s holds "
+            "no summary.json\n",
+            interrupt_signal(), out.string().c_str());
       return 130;
     }
+    if (!root)
+      return opts->evaluate || r.all_met ? 0 : 3;
     std::filesystem::create_directories(out);
     write_file_atomically(out / "resolved_targets.toml", c.resolved_toml());
     write_calibration_outputs(out, in, r);

@@ -2,6 +2,7 @@
 // Fig. 12, Tables 1, 4, 5). See calibration_stages.hpp for the sequence and docs/calibration.md for
 // the targets file.
 #include "calibration_stages.hpp"
+#include "specimen_scheduler.hpp"
 
 #include "atomic_file.hpp"
 #include "json_writer.hpp"
@@ -17,10 +18,12 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <fstream>
 #include <iostream>
 #include <numbers>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <tuple>
@@ -355,10 +358,40 @@ public:
         ++n_new[r];
       }
     }
+    // The specimen tests of one search step are independent: they go through the specimen
+    // scheduler (issue 10), over the MPI ranks under mpirun and over the OpenMP threads of each
+    // rank. Every rank gets every value (results_on_every_rank) and so takes the same next search
+    // step; a value travels as %.17g text, which reads back to the same double.
     std::vector<double> values(tasks.size(), 0.0);
-    parallel_tasks(tasks.size(), [&](std::size_t k) { values[k] = test(tasks[k]); });
-    if (interrupt_requested())
+    SpecimenSchedule sched;
+    sched.n_jobs = tasks.size();
+    sched.results_on_every_rank = true;
+    sched.run = [&](const SpecimenTask& t) -> std::optional<std::string> {
+      const double v = test(tasks[t.index]);
+      if (interrupt_requested())
+        return std::nullopt;
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "%.17g", v);
+      return std::string(buf);
+    };
+    sched.label = [&](std::size_t k) {
+      const Task& t = tasks[k];
+      char buf[96];
+      std::snprintf(buf, sizeof buf, "%s beta = %.1f deg seed %lld",
+                    t.family == kUniaxial ? "uniaxial" : "disc", t.beta * 180.0 / std::numbers::pi,
+                    static_cast<long long>(setup(t.family).seeds[t.seed_index]));
+      return std::string(buf);
+    };
+    const ScheduleOutcome outcome = run_specimens(sched);
+    if (outcome.interrupted || interrupt_requested())
       throw Interrupted{};
+    if (!outcome.failures.empty()) {
+      const SpecimenFailure& f = outcome.failures.front();
+      throw std::runtime_error("calibration specimen " + f.label + " (rank " +
+                               std::to_string(f.rank) + ") failed: " + f.message);
+    }
+    for (std::size_t k = 0; k < tasks.size(); ++k)
+      values[k] = std::strtod(outcome.results[k].value().c_str(), nullptr);
     for (std::size_t k = 0; k < tasks.size(); ++k)
       cache_[{tasks[k].family, angle_key(tasks[k].beta), tasks[k].seed_index, tasks[k].p}] =
           values[k];
