@@ -49,20 +49,6 @@ std::string load_average() {
   return a + " " + b + " " + c;
 }
 
-// The packing keys shared by both specimen families (the ucs/brazilian scenarios' [specimen]).
-void read_packing(Case& c, dem::GenesisParameters& g, double density, double genesis_modulus) {
-  g.min_radius = c.quantity("specimen.min_radius", Dim::length, 0.2e-3, Range::positive());
-  g.radius_ratio =
-      c.quantity("specimen.radius_ratio", Dim::dimensionless, 1.66, Range::closed(1.0, 10.0));
-  g.porosity = c.quantity("specimen.porosity", Dim::dimensionless, 0.16, Range::closed(0.1, 0.5));
-  g.porosity_tolerance =
-      c.quantity("specimen.porosity_tolerance", Dim::dimensionless, 0.01, Range::positive());
-  g.locked_in_stress =
-      c.quantity("specimen.locked_in_stress", Dim::stress, 0.1e6, Range::positive());
-  g.density = density;
-  g.effective_modulus = genesis_modulus;
-}
-
 // Only the speed and the stop level of the platens are case keys here; the other loading values
 // are those of the ucs / brazilian scenarios (scenario_ucs.cpp, scenario_brazilian.cpp), so a
 // calibration run equals a `stratum run` of those scenarios with the same specimen.
@@ -255,7 +241,7 @@ CalibrationInputs read_calibration_inputs(Case& c) {
       static_cast<int>(c.integer("specimen.max_release_steps", 3000, 0, 10'000'000));
   auto& ug = in.uniaxial.genesis;
   ug.shape = dem::VesselShape::rectangle;
-  read_packing(c, ug, density, genesis_modulus);
+  read_specimen_packing(c, ug, density, genesis_modulus);
   ug.width = c.quantity("uniaxial.width", Dim::length, 50e-3, Range::positive());
   ug.height = c.quantity("uniaxial.height", Dim::length, 100e-3, Range::positive());
   if (std::min(ug.width, ug.height) < 10.0 * ug.max_radius())
@@ -272,7 +258,7 @@ CalibrationInputs read_calibration_inputs(Case& c) {
 
   auto& dg = in.disc.genesis;
   dg.shape = dem::VesselShape::circle;
-  read_packing(c, dg, density, genesis_modulus);
+  read_specimen_packing(c, dg, density, genesis_modulus);
   dg.diameter = c.quantity("brazilian.diameter", Dim::length, 50e-3, Range::positive());
   if (dg.diameter < 10.0 * dg.max_radius())
     c.fail("brazilian.diameter", "must be at least 10 R_max");

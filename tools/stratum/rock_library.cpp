@@ -164,6 +164,20 @@ RockDefinition read_rock(Case& c) {
   return r;
 }
 
+void read_specimen_packing(Case& c, dem::GenesisParameters& g, double density,
+                           double effective_modulus) {
+  g.min_radius = c.quantity("specimen.min_radius", Dim::length, 0.2e-3, Range::positive());
+  g.radius_ratio =
+      c.quantity("specimen.radius_ratio", Dim::dimensionless, 1.66, Range::closed(1.0, 10.0));
+  g.porosity = c.quantity("specimen.porosity", Dim::dimensionless, 0.16, Range::closed(0.1, 0.5));
+  g.porosity_tolerance =
+      c.quantity("specimen.porosity_tolerance", Dim::dimensionless, 0.01, Range::positive());
+  g.locked_in_stress =
+      c.quantity("specimen.locked_in_stress", Dim::stress, 0.1e6, Range::positive());
+  g.density = density;
+  g.effective_modulus = effective_modulus;
+}
+
 void check_particle_count(Case& c, const dem::GenesisParameters& g, const std::string& size_key) {
   // As pack_specimen: n = (1 − porosity) A / (π <R²>) with R uniform in [R_min, R_max].
   const double rmin = g.min_radius, rmax = g.max_radius();

@@ -59,6 +59,13 @@ std::string default_rock_library();
 /// parameters are left unread, so c.finish() reports them as unknown.
 RockDefinition read_rock(Case& c);
 
+/// Reads the [specimen] packing keys the Brazilian disc and the uniaxial specimen share
+/// (min_radius, radius_ratio, porosity, porosity_tolerance, locked_in_stress; spec dem.md §6) into
+/// g, with the particle density [kg/m^3] and the genesis contact modulus E* [Pa] (the rock's, or a
+/// calibration's fixed genesis modulus). The shape and its sizes are the caller's.
+void read_specimen_packing(Case& c, dem::GenesisParameters& g, double density,
+                           double effective_modulus);
+
 /// The most particles a specimen of this 2D code may hold (~1 kB each with its contacts: 10 GB,
 /// days of run time). Far above the finest case of the paper (R_min = 0.02 mm in a 50 mm disc:
 /// ~7e5) and far below what a size or radius in the wrong unit gives ("diameter = 50" is 50 m:

@@ -75,16 +75,7 @@ UcsInputs read_inputs(Case& c) {
   g.shape = dem::VesselShape::rectangle;
   g.width = c.quantity("specimen.width", Dim::length, 50e-3, Range::positive());
   g.height = c.quantity("specimen.height", Dim::length, 100e-3, Range::positive());
-  g.min_radius = c.quantity("specimen.min_radius", Dim::length, 0.2e-3, Range::positive());
-  g.radius_ratio =
-      c.quantity("specimen.radius_ratio", Dim::dimensionless, 1.66, Range::closed(1.0, 10.0));
-  g.porosity = c.quantity("specimen.porosity", Dim::dimensionless, 0.16, Range::closed(0.1, 0.5));
-  g.porosity_tolerance =
-      c.quantity("specimen.porosity_tolerance", Dim::dimensionless, 0.01, Range::positive());
-  g.locked_in_stress =
-      c.quantity("specimen.locked_in_stress", Dim::stress, 0.1e6, Range::positive());
-  g.density = in.rock.density;
-  g.effective_modulus = in.rock.particle_contact.effective_modulus;
+  read_specimen_packing(c, g, in.rock.density, in.rock.particle_contact.effective_modulus);
   if (std::min(g.width, g.height) < 10.0 * g.max_radius())
     c.fail("specimen.width", "width and height must be at least 10 R_max");
   check_particle_count(c, g, "specimen.width");
