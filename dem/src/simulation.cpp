@@ -73,7 +73,8 @@ SimulationCore::SimulationCore(SimulationSettings settings) : settings_(settings
 }
 
 UpdateContext SimulationCore::context_() const {
-  return UpdateContext{settings_.n_threads, settings_.track_energy, step_, time_};
+  return UpdateContext{settings_.n_threads, settings_.track_energy,
+                       settings_.track_energy && energy_snapshot_, step_, time_};
 }
 
 void SimulationCore::prepare_first_step_() {
@@ -634,10 +635,11 @@ void SimulationCore::integrate_(bool gather) {
   const std::uint8_t* __restrict fixed = p.fixed.data();
   const std::uint32_t* __restrict pid = p.id.data();
   // acc: 0 kinetic, 1 damping dissipation, 2 boundary work, 3 first bad stable id (min),
-  // 4 largest squared displacement since the last rebuild (max). Gather, Track and Gravity are
-  // template parameters so that each combination is its own loop without the others' work.
-  auto body = [&]<bool Gather, bool Track, bool Gravity>(std::size_t begin, std::size_t end,
-                                                         double* acc) {
+  // 4 largest squared displacement since the last rebuild (max). Gather, Track (path integrals),
+  // Snapshot (kinetic energy, see EnergyBudget) and Gravity are template parameters so that each
+  // combination is its own loop without the others' work.
+  auto body = [&]<bool Gather, bool Track, bool Snapshot, bool Gravity>(
+                  std::size_t begin, std::size_t end, double* acc) {
     // Local copies of the arrays (and constants): the OpenMP outlined function sees the outer
     // variables through a shared struct, and the compiler reloaded them after every store
     // (measured in the profile); restrict locals let them stay in registers.
@@ -688,19 +690,21 @@ void SimulationCore::integrate_(bool gather) {
       if (!l_fixed[i]) {
         const double ax = fx * l_inv_m[i], ay = fy * l_inv_m[i], aw = m * l_inv_i[i];
         // PFC local damping, YADE form (§1.3): a_i *= 1 - alpha sign(F_i (v_i + dt a_i / 2)).
-        const double dax = -l_alpha * sign(fx * (vx0 + 0.5 * l_dt * ax)) * ax;
-        const double day = -l_alpha * sign(fy * (vy0 + 0.5 * l_dt * ay)) * ay;
-        const double daw = -l_alpha * sign(m * (w0 + 0.5 * l_dt * aw)) * aw;
+        const double sx = sign(fx * (vx0 + 0.5 * l_dt * ax));
+        const double sy = sign(fy * (vy0 + 0.5 * l_dt * ay));
+        const double sw = sign(m * (w0 + 0.5 * l_dt * aw));
+        const double dax = -l_alpha * sx * ax, day = -l_alpha * sy * ay, daw = -l_alpha * sw * aw;
         vx1 = vx0 + (ax + dax) * l_dt;
         vy1 = vy0 + (ay + day) * l_dt;
         w1 = w0 + (aw + daw) * l_dt;
         l_pvx[i] = vx1, l_pvy[i] = vy1, l_pw[i] = w1;
         if constexpr (Track) {
-          const double mi = l_in_m[i], ii = l_in_i[i];
-          // Damping force m da does work over the step with the mid-step velocity (v- + v+)/2.
-          damp -=
-              (mi * (dax * (vx0 + vx1) + day * (vy0 + vy1)) + ii * daw * (w0 + w1)) * 0.5 * l_dt;
-          kin += 0.5 * (mi * (vx0 * vx1 + vy0 * vy1) + ii * w0 * w1);
+          // Damping force m da = -alpha sign(.) F (a = F / m) does work over the step with the
+          // mid-step velocity (v- + v+)/2: no mass needed.
+          const double fdx = sx * fx, fdy = sy * fy, mdw = sw * m;
+          damp += l_alpha * (fdx * (vx0 + vx1) + fdy * (vy0 + vy1) + mdw * (w0 + w1)) * 0.5 * l_dt;
+          if constexpr (Snapshot)
+            kin += 0.5 * (l_in_m[i] * (vx0 * vx1 + vy0 * vy1) + l_in_i[i] * w0 * w1);
           const double m_g = Gravity ? l_mass[i] : 0.0;
           const double fax = l_fax_[i] + m_g * l_gx;
           const double fay = l_fay_[i] + m_g * l_gy;
@@ -725,23 +729,21 @@ void SimulationCore::integrate_(bool gather) {
     }
     acc[0] = kin, acc[1] = damp, acc[2] = work, acc[3] = bad, acc[4] = disp2;
   };
+  const bool snapshot = track && energy_snapshot_;
   auto run_block = [&](std::size_t begin, std::size_t end, double* acc) {
-    // 8 instantiations; the flags are constant over the step.
-    if (gather) {
-      if (track)
-        gravity ? body.template operator()<true, true, true>(begin, end, acc)
-                : body.template operator()<true, true, false>(begin, end, acc);
+    // 12 instantiations; the flags are constant over the step.
+    auto with_gather = [&]<bool G>() {
+      if (!track)
+        gravity ? body.template operator()<G, false, false, true>(begin, end, acc)
+                : body.template operator()<G, false, false, false>(begin, end, acc);
+      else if (snapshot)
+        gravity ? body.template operator()<G, true, true, true>(begin, end, acc)
+                : body.template operator()<G, true, true, false>(begin, end, acc);
       else
-        gravity ? body.template operator()<true, false, true>(begin, end, acc)
-                : body.template operator()<true, false, false>(begin, end, acc);
-    } else {
-      if (track)
-        gravity ? body.template operator()<false, true, true>(begin, end, acc)
-                : body.template operator()<false, true, false>(begin, end, acc);
-      else
-        gravity ? body.template operator()<false, false, true>(begin, end, acc)
-                : body.template operator()<false, false, false>(begin, end, acc);
-    }
+        gravity ? body.template operator()<G, true, false, true>(begin, end, acc)
+                : body.template operator()<G, true, false, false>(begin, end, acc);
+    };
+    gather ? with_gather.template operator()<true>() : with_gather.template operator()<false>();
   };
   std::array<double, 5> sums{};
   {
@@ -764,10 +766,10 @@ void SimulationCore::integrate_(bool gather) {
     }
   }
   max_disp2_ = sums[4];
-  energy_.kinetic = sums[0];
+  if (snapshot || !track)
+    energy_.kinetic = sums[0]; // 0 without tracking
   energy_.damping += sums[1];
   energy_.boundary += sums[2];
-  energy_.strain = step_strain_;
   energy_.friction += step_friction_;
   if (sums[3] != no_bad) {
     const auto bad = std::uint32_t(sums[3]);

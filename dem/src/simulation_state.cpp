@@ -489,7 +489,7 @@ void SimulationCore::save_core_state_(StateArchive& a) const {
         std::vector<double>(timestep_settings_.begin(), timestep_settings_.end()));
   a.put(c + "energy", std::vector<double>{energy_.kinetic, energy_.strain, energy_.friction,
                                           energy_.damping, energy_.boundary});
-  a.put(c + "step_energy", std::vector<double>{step_strain_, step_friction_});
+  a.put(c + "step_energy", std::vector<double>{energy_.strain, step_friction_});
   // flags: started, force_rebuild, timestep_due, layout_dirty, timestep_settings_valid
   a.put(c + "flags",
         flags({started_, force_rebuild_, timestep_due_, layout_dirty_, timestep_settings_valid_}));
@@ -562,7 +562,7 @@ void SimulationCore::load_core_state_(const StateArchive& a) {
   last_timestep_update_ = static_cast<std::uint64_t>(a.integer(c + "last_timestep_update"));
   fallback_modulus_ = a.scalar(c + "fallback_modulus");
   energy_ = EnergyBudget{e[0], e[1], e[2], e[3], e[4]};
-  step_strain_ = se[0], step_friction_ = se[1];
+  step_friction_ = se[1]; // se[0] repeats energy/strain (kept for the archive layout)
   started_ = f[0] != 0, force_rebuild_ = f[1] != 0, timestep_due_ = f[2] != 0;
   timestep_settings_valid_ = f[4] != 0;
   std::copy(ts.begin(), ts.end(), timestep_settings_.begin());

@@ -15,7 +15,9 @@
 // is in LAMMPS, so that both codes do the same work per step:
 //     stratum bench dem --data ../shared/bench/packing_10000.data --modulus 1.1e9
 //                       --stiffness-ratio 2 --timestep 5e-8 --skin 5e-5 --steps 4000
-// (one command line; the peer's dt and neighbour skin too).
+// (one command line; the peer's dt and neighbour skin too). --tile K replicates the periodic
+// packing K x K before closing the box (LAMMPS: `replicate K K 1` after read_data), e.g. --tile 2
+// gives the 40,000-disk packing of the second size with the same local structure.
 #include "bench_command.hpp"
 #include "bench_dem_flat_joint.hpp"
 
@@ -50,11 +52,14 @@ struct BenchDemOptions {
   double modulus = 30e9;        ///< E* of the grain contacts [Pa]
   double stiffness_ratio = 2.5; ///< kappa* of the grain contacts [-]
   std::string data;             ///< LAMMPS data file of the packing ("" = build a box packing)
+  int tile = 1;                 ///< with data: replicate the periodic packing tile x tile
 };
 
 // Reads the disks of a LAMMPS data file (atom_style sphere) into an empty simulation and closes
-// its x-y box with four walls of the grain contact modulus and no friction. Returns the box side.
-double read_lammps_packing(dem::LinearSimulation& sim, const std::string& file, double density) {
+// its x-y box with four walls of the grain contact modulus and no friction, after replicating the
+// (periodic) packing tile x tile. Returns the box side.
+double read_lammps_packing(dem::LinearSimulation& sim, const std::string& file, double density,
+                           int tile) {
   std::ifstream in(file);
   if (!in)
     throw std::invalid_argument("bench dem --data " + file + ": cannot open the file");
@@ -90,11 +95,15 @@ double read_lammps_packing(dem::LinearSimulation& sim, const std::string& file, 
     if (!(is >> id >> type >> d >> rho >> x >> y) || !(d > 0.0))
       throw std::invalid_argument("bench dem --data " + file + ": bad Atoms line '" + line + "'");
     ++n_read;
-    sim.particles().add(x, y, 0.5 * d, density);
+    for (int ty = 0; ty < tile; ++ty)
+      for (int tx = 0; tx < tile; ++tx)
+        sim.particles().add(x + tx * (xhi - xlo), y + ty * (yhi - ylo), 0.5 * d, density);
   }
   if (n_read != n_declared)
     throw std::invalid_argument("bench dem --data " + file + ": " + std::to_string(n_read) +
                                 " atoms read, " + std::to_string(n_declared) + " declared");
+  xhi = xlo + tile * (xhi - xlo);
+  yhi = ylo + tile * (yhi - ylo);
   dem::LinearModel wall = sim.linear_model();
   wall.friction = 0.0;
   sim.walls().add_segment("bottom", xlo, ylo, xhi, ylo, wall);
@@ -139,6 +148,8 @@ int run_bench_dem(const BenchDemOptions& o) {
                                 ": known models: linear, flat_joint");
   if (o.threads < 1)
     throw std::invalid_argument("bench dem --threads must be >= 1");
+  if (o.tile < 1 || o.tile > 8)
+    throw std::invalid_argument("bench dem --tile must be in [1, 8]");
   const std::size_t rss_before = current_rss_bytes();
   SimulationSettings settings;
   settings.local_damping = 0.7;
@@ -159,7 +170,7 @@ int run_bench_dem(const BenchDemOptions& o) {
   po.pressure = o.pressure;
   const auto t_pack = std::chrono::steady_clock::now();
   if (!o.data.empty()) {
-    const double side = read_lammps_packing(*sim, o.data, po.density);
+    const double side = read_lammps_packing(*sim, o.data, po.density, o.tile);
     std::cout << "packing: " << sim->particles().size() << " disks from " << o.data << ", "
               << side * 1e3 << " mm box closed by 4 walls\n";
   }
@@ -242,6 +253,9 @@ void register_bench_dem_command(CLI::App& app) {
   sub->add_option("--data", opts->data,
                   "read the packing from a LAMMPS data file (atom_style sphere), e.g. "
                   "../shared/bench/packing_10000.data; its box edges become walls");
+  sub->add_option("--tile", opts->tile,
+                  "with --data: replicate the periodic packing K x K (K = 2: 40,000 disks)")
+      ->capture_default_str();
   sub->add_option("--pressure", opts->pressure, "mean stress installed in the packing [Pa]")
       ->capture_default_str();
   sub->add_option("--repeats", opts->repeats,

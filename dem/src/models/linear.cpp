@@ -18,7 +18,8 @@ namespace {
 /// The contacts [begin, end) of a linear batch. Track is a template parameter so that the loop
 /// without energy bookkeeping carries none of its flops or branches, and the particle arrays are
 /// restrict pointers hoisted out of the loop (the stores to forces and shear history cannot then
-/// force reloads). The arithmetic is linear_contact_force's, so results are unchanged.
+/// force reloads). The arithmetic is linear_contact_force's, so results are unchanged. Strain:
+/// the stored energy of this update (UpdateContext::energy_snapshot).
 struct LinearLoop {
   const std::uint32_t* __restrict i1;
   const std::uint32_t* __restrict i2;
@@ -32,7 +33,7 @@ struct LinearLoop {
   double* __restrict out;
   double two_estar, inv_kappa, kappa_over_two_estar, mu, dt;
 
-  template <bool Track>
+  template <bool Track, bool Strain>
   void run(std::size_t begin, std::size_t end, double& sum_strain, double& sum_friction) const {
     // Local copies of the pointers: restrict on struct members does not stop the compiler from
     // reloading them from *this after every store through out/fs (measured in the profile).
@@ -93,7 +94,8 @@ struct LinearLoop {
         // As in linear_contact_force: slip work = |capped force| x slip.
         if (fs_new != trial)
           s_friction += cap * (std::abs(trial) - cap) * inv_ks;
-        s_strain += 0.5 * (fn * (-gap) + fs_new * fs_new * inv_ks);
+        if constexpr (Strain)
+          s_strain += 0.5 * (fn * (-gap) + fs_new * fs_new * inv_ks);
       }
       pfs[c] = fs_new;
       o[0] = fn * nx - fs_new * ny;
@@ -129,7 +131,10 @@ void LinearBatch::update(const ParticleStore& p, double dt, const UpdateContext&
   if (ctx.track_energy) {
     const auto sums =
         block_sum<2>(n, ctx.n_threads, [&](std::size_t b, std::size_t e, double* acc) {
-          loop.run<true>(b, e, acc[0], acc[1]);
+          if (ctx.energy_snapshot)
+            loop.run<true, true>(b, e, acc[0], acc[1]);
+          else
+            loop.run<true, false>(b, e, acc[0], acc[1]);
         });
     energy.strain = sums[0];
     energy.friction = sums[1];
@@ -139,7 +144,7 @@ void LinearBatch::update(const ParticleStore& p, double dt, const UpdateContext&
 #pragma omp parallel for num_threads(ctx.n_threads) schedule(static)
     for (std::size_t k = 0; k < n_chunks; ++k) {
       double s = 0.0, f = 0.0;
-      loop.run<false>(k * chunk, std::min(n, (k + 1) * chunk), s, f);
+      loop.run<false, false>(k * chunk, std::min(n, (k + 1) * chunk), s, f);
     }
   }
 }

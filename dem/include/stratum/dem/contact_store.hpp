@@ -129,6 +129,7 @@ struct StiffnessSpan {
 /// Energy terms a batch reports from one update() call (issue 2 "Energy bookkeeping").
 struct BatchEnergy {
   double strain = 0.0;   ///< elastic energy stored in the batch's contacts after the update [J/m]
+                         ///< (filled when UpdateContext::energy_snapshot)
   double friction = 0.0; ///< energy dissipated by slip (and breakage) during this update [J/m]
 };
 
@@ -136,8 +137,13 @@ struct BatchEnergy {
 struct UpdateContext {
   int n_threads = 1;        ///< OpenMP threads; results must not depend on it
   bool track_energy = true; ///< fill BatchEnergy (may be skipped for speed when false)
-  std::uint64_t step = 0;   ///< current step number (for event logs)
-  double time = 0.0;        ///< current time [s]
+  /// With track_energy: also evaluate the state energy (BatchEnergy::strain) in this update. The
+  /// path integral (friction) is needed every step; the stored strain energy is a function of the
+  /// state, needed only on the steps whose energies are read (Simulation::run evaluates it on its
+  /// last step only). A batch may always fill strain; it must fill friction whenever tracking.
+  bool energy_snapshot = true;
+  std::uint64_t step = 0; ///< current step number (for event logs)
+  double time = 0.0;      ///< current time [s]
 };
 
 /// A new ball-ball pair handed to a batch (by the neighbour search's policy or by installation).

@@ -61,7 +61,9 @@ struct SimulationSettings {
   int resort_interval = 20; ///< re-sort particles every this many neighbour rebuilds (0 = never)
   double gravity_x = 0.0, gravity_y = 0.0; ///< [m/s^2]
   int n_threads = 1;                       ///< OpenMP threads (results do not depend on it)
-  bool track_energy = true;                ///< energy bookkeeping every step
+  /// Energy bookkeeping: the path integrals (friction, damping, boundary work) every step, the
+  /// state energies (kinetic, strain) on every step() and on the last step of every run(n).
+  bool track_energy = true;
   /// A particle that moves more than this fraction of its radius in one step stops the run
   /// ("exploding" dynamics, issue 2 "Bad input").
   double max_step_displacement = 0.5;
@@ -71,7 +73,10 @@ struct SimulationSettings {
 };
 
 /// Energy bookkeeping [J/m] (issue 2). balance() stays constant up to O(dt^2) in a correct run:
-/// kinetic + strain + friction + damping - boundary.
+/// kinetic + strain + friction + damping - boundary. kinetic and strain are the values of the last
+/// energy snapshot: every step() call and the last step of every run(n) call (inside run(n) they
+/// are not evaluated: a state energy read nowhere costs a fifth of a linear step, measured with
+/// `stratum bench dem`); the other three are cumulative and exact after every step.
 struct EnergyBudget {
   double kinetic = 0.0;  ///< sum m v_- . v_+ / 2 + I w_- w_+ / 2 (time-centred leapfrog form)
   double strain = 0.0;   ///< elastic energy stored in all contacts (ball-ball and ball-wall)
@@ -265,7 +270,8 @@ protected:
   bool timestep_settings_valid_ = false;
   EnergyBudget energy_;
   std::vector<std::array<double, 5>> part_; ///< integration block sums (kept to avoid reallocation)
-  double step_strain_ = 0.0, step_friction_ = 0.0;
+  double step_friction_ = 0.0;
+  bool energy_snapshot_ = true; ///< this step evaluates the state energies (step(bool))
 };
 
 template <ContactBatch... Extra> class Simulation : public SimulationCore {
@@ -317,8 +323,10 @@ public:
     return slot;
   }
 
-  /// One leapfrog step (see the top of this file).
-  void step() {
+  /// One leapfrog step (see the top of this file). energy_snapshot = false skips the state
+  /// energies (EnergyBudget::kinetic, strain keep their last values; see EnergyBudget).
+  void step(bool energy_snapshot = true) {
+    energy_snapshot_ = energy_snapshot;
     for (auto& h : pre_hooks_)
       h(*this);
     update_contacts_();
@@ -338,9 +346,10 @@ public:
     gather_();
   }
 
+  /// n_steps leapfrog steps; the state energies are evaluated on the last one only.
   void run(std::uint64_t n_steps) {
     for (std::uint64_t s = 0; s < n_steps; ++s)
-      step();
+      step(s + 1 == n_steps);
   }
 
   /// Writes the complete state (simulation_state.hpp) into `archive`, between steps.
@@ -437,9 +446,9 @@ private:
       total.friction += e.friction;
     });
     compute_wall_forces_(ctx, total, dt_inc);
-    step_strain_ = total.strain;
     step_friction_ = total.friction;
-    energy_.strain = total.strain;
+    if (ctx.energy_snapshot)
+      energy_.strain = total.strain;
   }
 
   template <class B, class First, class... Rest> static constexpr std::uint32_t index_of_() {

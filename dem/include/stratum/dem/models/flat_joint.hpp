@@ -147,7 +147,7 @@ public:
   /// Force update of contact c over one step dt (spec §3.8b). Appends element breaks to `breaks`.
   /// With track_energy, adds the contact's stored elastic energy to `strain` and the energy lost
   /// by slip and breakage in this update to `dissipated` [J/m].
-  template <bool track_energy>
+  template <bool track_energy, bool track_strain = track_energy>
   inline ContactForce update(std::size_t c, const PairKinematics& k, double dt,
                              std::vector<BondBreak>& breaks, double& strain, double& dissipated);
   /// Force update without energy bookkeeping.
@@ -222,7 +222,7 @@ inline double flat_joint_element_normal_energy(double a, double b, double theta_
   return 0.5 * kn * umax * umax * ell * (1.0 / 3.0);
 }
 
-template <bool track_energy>
+template <bool track_energy, bool track_strain>
 inline ContactForce FlatJointModel::update(std::size_t c, const PairKinematics& k, double dt,
                                            std::vector<BondBreak>& breaks, double& strain,
                                            double& dissipated) {
@@ -297,8 +297,9 @@ inline ContactForce FlatJointModel::update(std::size_t c, const PairKinematics& 
           dissipated += std::abs(fs) * (std::abs(fs_trial) - std::abs(fs)) * inv_ksw;
         else
           dissipated += 0.5 * (fs_trial * fs_trial - fs * fs) * inv_ksw;
-        strain +=
-            flat_joint_element_normal_energy(a, b, thb, gs, kn, bonded) + 0.5 * fs * fs * inv_ksw;
+        if constexpr (track_strain) // the state energy, on snapshot steps (UpdateContext)
+          strain +=
+              flat_joint_element_normal_energy(a, b, thb, gs, kn, bonded) + 0.5 * fs * fs * inv_ksw;
       }
     }
     fs_[i] = fs;
