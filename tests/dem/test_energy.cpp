@@ -90,3 +90,36 @@ TEST_CASE("energy: damping and friction dissipation close the balance") {
   // the slip work, (trial^2 - cap^2)/(2 k_s), gave ~30 %).
   CHECK(err < 0.03);
 }
+
+TEST_CASE("energy: run(n) evaluates the state energies on its last step, as n step() calls do") {
+  // EnergyBudget: inside run(n) the kinetic and strain energies are skipped except on the last
+  // step; the path integrals are summed every step. Both routes must then end in the same budget
+  // and the same state, bit for bit (the skipped terms feed nothing else).
+  auto a = equilibrium_packing(500, 7);
+  auto b = equilibrium_packing(500, 7);
+  for (auto* s : {a.get(), b.get()}) {
+    s->settings().local_damping = 0.3;
+    perturb(s->particles(), 0.05, 13);
+  }
+  a->run(777);
+  for (int k = 0; k < 777; ++k)
+    b->step();
+  const EnergyBudget ea = a->energy(); // copies: the budget object is updated in place
+  const EnergyBudget eb = b->energy();
+  CHECK(ea.kinetic > 0.0);
+  CHECK(ea.strain > 0.0);
+  CHECK(ea.friction > 0.0);
+  CHECK(ea.kinetic == eb.kinetic);
+  CHECK(ea.strain == eb.strain);
+  CHECK(ea.friction == eb.friction);
+  CHECK(ea.damping == eb.damping);
+  CHECK(ea.boundary == eb.boundary);
+  CHECK(a->particles().x == b->particles().x);
+  CHECK(a->particles().omega == b->particles().omega);
+  // Inside a run the state energies keep the last snapshot: one more run(1) refreshes them.
+  a->step(false);
+  CHECK(a->energy().kinetic == ea.kinetic);
+  CHECK(a->energy().damping != ea.damping);
+  a->run(1);
+  CHECK(a->energy().kinetic != ea.kinetic);
+}
