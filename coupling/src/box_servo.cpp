@@ -135,6 +135,33 @@ void BoxServo::update() {
   }
 }
 
+BoxServoState BoxServo::state() const {
+  BoxServoState s;
+  s.box = {x_[0], x_[1], y_[0], y_[1]};
+  std::copy(v_, v_ + 4, s.velocity.begin());
+  std::copy(stress_, stress_ + 4, s.stress.begin());
+  s.sigma_x = settings_.sigma_x, s.sigma_y = settings_.sigma_y;
+  s.gain = settings_.gain, s.max_velocity = settings_.max_velocity;
+  s.last_time = last_time_;
+  s.started = started_;
+  return s;
+}
+
+void BoxServo::restore(const BoxServoState& s) {
+  if (!(s.box[1] > s.box[0]) || !(s.box[3] > s.box[2]))
+    throw std::invalid_argument("servo state: the box has x_max <= x_min or y_max <= y_min");
+  if (!(s.sigma_x >= 0.0) || !(s.sigma_y >= 0.0) || !(s.gain > 0.0) || !(s.max_velocity > 0.0))
+    throw std::invalid_argument("servo state: sigma_x, sigma_y >= 0, gain > 0 and max_velocity > "
+                                "0 required");
+  x_[0] = s.box[0], x_[1] = s.box[1], y_[0] = s.box[2], y_[1] = s.box[3];
+  std::copy(s.velocity.begin(), s.velocity.end(), v_);
+  std::copy(s.stress.begin(), s.stress.end(), stress_);
+  settings_.sigma_x = s.sigma_x, settings_.sigma_y = s.sigma_y;
+  settings_.gain = s.gain, settings_.max_velocity = s.max_velocity;
+  last_time_ = s.last_time;
+  started_ = s.started;
+}
+
 double BoxServo::max_stress_error() const {
   double e = 0.0;
   const double target[4] = {settings_.sigma_x, settings_.sigma_x, settings_.sigma_y,

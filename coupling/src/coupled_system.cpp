@@ -18,6 +18,12 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 CoupledSystem::CoupledSystem(dem::SimulationCore& dem, std::function<void()> dem_step,
                              continuum::ContinuumModel& grid,
                              std::vector<std::size_t> segment_walls, CoupledSettings settings)
+    : CoupledSystem(dem, std::move(dem_step), grid, std::move(segment_walls), settings, nullptr) {}
+
+CoupledSystem::CoupledSystem(dem::SimulationCore& dem, std::function<void()> dem_step,
+                             continuum::ContinuumModel& grid,
+                             std::vector<std::size_t> segment_walls, CoupledSettings settings,
+                             const CouplingState* restored)
     : dem_(dem), dem_step_(std::move(dem_step)), grid_(grid), settings_(settings) {
   user_dem_timestep_ = dem_.settings().timestep;
   if (grid_.mass_mode() != continuum::MassMode::dynamic)
@@ -29,6 +35,10 @@ CoupledSystem::CoupledSystem(dem::SimulationCore& dem, std::function<void()> dem
   walls_ = std::make_unique<DemWallView>(dem_, std::move(segment_walls));
   nodes_ = std::make_unique<ContinuumInterfaceView>(grid_);
   coupler_ = std::make_unique<InterfaceCoupler>(*nodes_, *walls_, settings_.exchange_interval);
+  if (restored) {
+    restore_(*restored);
+    return;
+  }
   // The segments must start on the grid's interface nodes (issue 6 "an interface that does not
   // close" / "a DEM region outside the grid").
   const std::size_t n = nodes_->n_interface_nodes();
@@ -48,6 +58,45 @@ CoupledSystem::CoupledSystem(dem::SimulationCore& dem, std::function<void()> dem
       throw std::invalid_argument(os.str());
     }
   }
+}
+
+CouplingState CoupledSystem::state() const {
+  CouplingState s;
+  s.stiffness_interval = settings_.stiffness_interval;
+  s.n_cycles = n_cycles_;
+  s.dt = dt_;
+  s.user_dem_timestep = user_dem_timestep_;
+  s.dem_timestep = dem_.settings().timestep;
+  s.cost_dem = cost_.dem, s.cost_grid = cost_.grid, s.cost_coupling = cost_.coupling;
+  s.last_power_segments = last_power_.segments, s.last_power_nodes = last_power_.nodes;
+  s.segment_work = segment_work_, s.node_work = node_work_;
+  s.max_power_mismatch = max_power_mismatch_;
+  s.grid_governs = grid_governs_;
+  s.n_mismatched = n_mismatched_;
+  coupler_->save_state(s);
+  nodes_->save_state(s);
+  return s;
+}
+
+void CoupledSystem::restore_(const CouplingState& s) {
+  if (s.stiffness_interval != settings_.stiffness_interval)
+    throw std::invalid_argument("coupling state: stiffness interval " +
+                                std::to_string(s.stiffness_interval) + ", this system has " +
+                                std::to_string(settings_.stiffness_interval));
+  if (!(s.dem_timestep >= 0.0) || !(s.user_dem_timestep >= 0.0))
+    throw std::invalid_argument("coupling state: negative or non-finite DEM timestep setting");
+  coupler_->load_state(s);
+  nodes_->load_state(s);
+  n_cycles_ = s.n_cycles;
+  dt_ = s.dt;
+  user_dem_timestep_ = s.user_dem_timestep;
+  dem_.settings().timestep = s.dem_timestep;
+  cost_ = CostSplit{s.cost_dem, s.cost_grid, s.cost_coupling};
+  last_power_ = CouplerPower{s.last_power_segments, s.last_power_nodes};
+  segment_work_ = s.segment_work, node_work_ = s.node_work;
+  max_power_mismatch_ = s.max_power_mismatch;
+  grid_governs_ = s.grid_governs;
+  n_mismatched_ = s.n_mismatched;
 }
 
 void CoupledSystem::cycle(std::uint64_t n_cycles) {

@@ -60,4 +60,18 @@ void ContinuumInterfaceView::push_stiffness() {
   std::fill(max_k_.begin(), max_k_.end(), 0.0);
 }
 
+void ContinuumInterfaceView::save_state(CouplingState& s) const {
+  s.cycle_stiffness = cycle_k_;
+  s.max_stiffness = max_k_;
+}
+
+void ContinuumInterfaceView::load_state(const CouplingState& s) {
+  if (s.cycle_stiffness.size() != nodes_.size() || s.max_stiffness.size() != nodes_.size())
+    throw std::invalid_argument(
+        "coupling state: contact stiffness of " + std::to_string(s.max_stiffness.size()) +
+        " interface nodes, this interface has " + std::to_string(nodes_.size()));
+  cycle_k_ = s.cycle_stiffness;
+  max_k_ = s.max_stiffness;
+}
+
 } // namespace stratum::coupling

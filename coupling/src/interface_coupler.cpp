@@ -81,6 +81,33 @@ CouplerPower InterfaceCoupler::transfer_forces() {
   return power;
 }
 
+void InterfaceCoupler::save_state(CouplingState& s) const {
+  s.exchange_interval = interval_;
+  s.exchange_cycles = cycle_;
+  s.node_fx.clear(), s.node_fy.clear();
+  for (const Vec2& f : node_force_)
+    s.node_fx.push_back(f.x), s.node_fy.push_back(f.y);
+  s.node_stiffness = node_stiffness_;
+}
+
+void InterfaceCoupler::load_state(const CouplingState& s) {
+  const std::size_t n = node_force_.size();
+  if (s.node_fx.size() != n || s.node_fy.size() != n || s.node_stiffness.size() != n)
+    throw std::invalid_argument("coupling state: node forces of " +
+                                std::to_string(s.node_fx.size()) +
+                                " interface nodes, this "
+                                "interface has " +
+                                std::to_string(n));
+  if (s.exchange_interval != interval_)
+    throw std::invalid_argument("coupling state: exchange interval " +
+                                std::to_string(s.exchange_interval) + ", this coupler has " +
+                                std::to_string(interval_));
+  cycle_ = s.exchange_cycles;
+  for (std::size_t k = 0; k < n; ++k)
+    node_force_[k] = Vec2{s.node_fx[k], s.node_fy[k]};
+  node_stiffness_ = s.node_stiffness;
+}
+
 Vec2 InterfaceCoupler::total_node_force() const {
   Vec2 t;
   for (const Vec2& f : node_force_) {

@@ -31,6 +31,7 @@
 // |F_unbal|/|F_app| with F_app the sum of the magnitudes of all force contributions at a node
 // (zones, external, per-step forces, fixity reactions) and F_unbal excluding fixed DOFs.
 #include "stratum/continuum/grid.hpp"
+#include "stratum/continuum/grid_state.hpp"
 #include "stratum/continuum/transversely_isotropic.hpp"
 
 #include <array>
@@ -149,6 +150,15 @@ public:
   void set_displacement(const std::vector<double>& u);
   /// Kinetic energy with the current (possibly scaled) masses [J/m].
   double kinetic_energy();
+
+  // --- checkpoints (grid_state.hpp) ------------------------------------------------------------
+  /// The complete dynamic state, for a checkpoint.
+  GridState state() const;
+  /// Replaces the dynamic state by `s` (written by state() of a model built from the same grid and
+  /// materials). Everything is checked before anything is replaced: throws InvalidParameter naming
+  /// the field for a size that does not fit this grid, or a node that is not where the saved
+  /// grid had it (another grid was built).
+  void restore(const GridState& s);
 
   // --- operator data (static solve, tests) ----------------------------------------------------
   /// 8x8 zone stiffness sum_t 0.5 A_t B_t^T C B_t, DOF order (c0x, c0y, c1x, ..., c3y) [N/m/m].

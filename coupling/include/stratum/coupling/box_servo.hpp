@@ -11,6 +11,7 @@
 // (no rigid translation of the box). The box deforms affinely: every
 // node moves with the velocity interpolated from the sides, so each segment gets end-point
 // velocities (linearly varying wall velocity) and the corners stay shared.
+#include "stratum/coupling/coupling_state.hpp"
 #include "stratum/coupling/lever_rule.hpp"
 #include "stratum/dem/simulation.hpp"
 
@@ -52,6 +53,10 @@ public:
   /// Node positions on the current box (same order as the constructor's nodes).
   std::vector<Vec2> node_positions() const;
   BoxServoSettings& settings() { return settings_; }
+  /// Checkpoints (coupling_state.hpp): the state, and its restore into a servo built on the same
+  /// nodes and walls. restore throws std::invalid_argument for settings a servo cannot have.
+  BoxServoState state() const;
+  void restore(const BoxServoState& s);
 
 private:
   Vec2 node_at(std::size_t k) const;

@@ -21,6 +21,7 @@
 // Combined unbalanced-force ratio (§1.9): max(DEM ratio, grid mean ratio), the stricter of the two
 // parts (both are sum |F_unbal| / sum |F_applied| over their own nodes).
 #include "stratum/continuum/continuum_model.hpp"
+#include "stratum/coupling/coupling_state.hpp"
 #include "stratum/coupling/dem_wall_view.hpp"
 #include "stratum/coupling/grid_interface_view.hpp"
 #include "stratum/coupling/interface_coupler.hpp"
@@ -69,6 +70,23 @@ public:
                 continuum::ContinuumModel& grid, std::vector<std::size_t> segment_walls,
                 CoupledSettings settings);
 
+  /// Restart (coupling_state.hpp): the coupled system of a run continued from a checkpoint, with
+  /// `dem` and `grid` already holding their restored states. The closure check of the first
+  /// constructor is not repeated: it was made when the run that wrote the state set the interface
+  /// up, and since then the segments have followed the nodes one half step behind (a segment moves
+  /// with v^{n-1/2} during the DEM step, the node with v^{n+1/2}), so they no longer coincide to
+  /// round-off. Throws std::invalid_argument when the state does not fit (another node count,
+  /// exchange or stiffness interval).
+  template <class Sim>
+  CoupledSystem(Sim& dem, continuum::ContinuumModel& grid, std::vector<std::size_t> segment_walls,
+                CoupledSettings settings, const CouplingState& restored)
+      : CoupledSystem(
+            static_cast<dem::SimulationCore&>(dem), [&dem] { dem.step(); }, grid,
+            std::move(segment_walls), settings, &restored) {}
+
+  /// The dynamic state, for a checkpoint.
+  CouplingState state() const;
+
   void cycle(std::uint64_t n_cycles = 1);
   /// Cycles until combined_ratio() <= target (checked every check_interval cycles) or max_cycles.
   CoupledSolveReport solve(double target_ratio, std::uint64_t max_cycles,
@@ -96,6 +114,11 @@ public:
   InterfaceCoupler& coupler() { return *coupler_; }
 
 private:
+  CoupledSystem(dem::SimulationCore& dem, std::function<void()> dem_step,
+                continuum::ContinuumModel& grid, std::vector<std::size_t> segment_walls,
+                CoupledSettings settings, const CouplingState* restored);
+  void restore_(const CouplingState& s);
+
   dem::SimulationCore& dem_;
   std::function<void()> dem_step_;
   continuum::ContinuumModel& grid_;

@@ -9,6 +9,7 @@
 // re-runs its stability estimate, so push_stiffness() hands the grid the largest value seen since
 // the last push, times 2 (the conservative Gershgorin bound of spec §4.3), every few cycles.
 #include "stratum/continuum/continuum_model.hpp"
+#include "stratum/coupling/coupling_state.hpp"
 #include "stratum/coupling/participant_views.hpp"
 
 #include <vector>
@@ -34,6 +35,10 @@ public:
   void push_stiffness();
   int grid_node(std::size_t k) const { return nodes_[k]; }
   const std::vector<int>& grid_nodes() const { return nodes_; }
+  /// Checkpoints (coupling_state.hpp): the per-cycle and running-maximum contact stiffness.
+  /// load_state throws std::invalid_argument for another node count.
+  void save_state(CouplingState& s) const;
+  void load_state(const CouplingState& s);
 
 private:
   continuum::ContinuumModel& grid_;

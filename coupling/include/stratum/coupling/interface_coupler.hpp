@@ -15,6 +15,7 @@
 // moved every N cycles only (they keep their last velocities in between) and the nodes receive,
 // every cycle, the forces of the last exchange. The lag this introduces is measured in
 // tests/coupling/test_interface_coupler.cpp.
+#include "stratum/coupling/coupling_state.hpp"
 #include "stratum/coupling/participant_views.hpp"
 
 #include <cstddef>
@@ -43,6 +44,11 @@ public:
   std::uint64_t n_cycles() const { return cycle_; }
   /// Sum of the last transferred node forces (for balance checks) [N/m].
   Vec2 total_node_force() const;
+  /// Checkpoints (coupling_state.hpp): the exchange counter and the last exchange's node forces
+  /// and stiffnesses. load_state throws std::invalid_argument for another node count or exchange
+  /// interval.
+  void save_state(CouplingState& s) const;
+  void load_state(const CouplingState& s);
 
 private:
   GridInterfaceView& grid_;
