@@ -89,7 +89,7 @@ TEST_CASE("results file: histories, final fields and meta round-trip with units"
   Hdf5Reader r(file);
   CHECK(r.string_attribute("/meta", "format") == "stratum-results");
   CHECK(r.int_attribute("/meta", "format_version") == 1);
-  CHECK(r.string_attribute("/meta", "code_version") == STRATUM_VERSION);
+  CHECK(r.string_attribute("/meta", "code_version") == code_version());
   CHECK(r.int_attribute("/meta", "seed") == 42);
   CHECK(r.string_dataset("/meta/resolved_case") == "kind = \"brazilian\"\nseed = 42\n");
   CHECK(r.doubles("/history/step") == std::vector<double>{0, 1000, 2000});

@@ -457,7 +457,7 @@ TEST_CASE("results.h5 of a specimen: every history column and final field with i
   Hdf5Reader h(dir / "results.h5");
   CHECK(h.string_attribute("/meta", "format") == "stratum-results");
   CHECK(h.string_dataset("/meta/resolved_case") == spec.resolved_case);
-  CHECK(h.string_attribute("/meta", "code_version") == STRATUM_VERSION);
+  CHECK(h.string_attribute("/meta", "code_version") == code_version());
   // Histories: the samples of the run, bit for bit, each with its SI unit.
   const std::pair<const char*, const char*> columns[] = {{"step", "1"},
                                                          {"time", "s"},

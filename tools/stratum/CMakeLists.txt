@@ -24,6 +24,18 @@ if(STRATUM_WITH_MPI)
   target_compile_definitions(stratum_driver PRIVATE STRATUM_WITH_MPI=1)
 endif()
 
+# The code version (code_version.hpp): regenerated at every build, rewritten only when it changes.
+set(STRATUM_CODE_VERSION_HEADER "${CMAKE_CURRENT_BINARY_DIR}/generated/stratum_code_version.h")
+add_custom_target(stratum_code_version
+                  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                          -DVERSION=${PROJECT_VERSION} -DOUT=${STRATUM_CODE_VERSION_HEADER}
+                          -P ${PROJECT_SOURCE_DIR}/cmake/code_version.cmake
+                  BYPRODUCTS ${STRATUM_CODE_VERSION_HEADER}
+                  COMMENT "Stratum code version"
+                  VERBATIM)
+add_dependencies(stratum_driver stratum_code_version)
+target_include_directories(stratum_driver PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+
 add_executable(stratum main.cpp)
 target_link_libraries(stratum PRIVATE stratum_driver stratum_warnings)
 vtk_module_autoinit(TARGETS stratum_driver stratum MODULES ${VTK_LIBRARIES})

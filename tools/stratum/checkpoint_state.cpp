@@ -57,6 +57,7 @@ SpecimenCheckpoint RunCheckpoint::for_specimen(const std::string& specimen) cons
   s.resolved_case = resolved_case;
   s.restart = restart;
   s.allow_changed_case = allow_changed_case;
+  s.allow_other_version = allow_other_version;
   return s;
 }
 
@@ -99,6 +100,18 @@ void check_case(const Checkpoint& c, const std::filesystem::path& file, const st
 
 } // namespace
 
+void check_code_version(const Checkpoint& checkpoint, const std::filesystem::path& file,
+                        bool allow) {
+  const std::string& then = checkpoint.written_by_version();
+  if (then == code_version() || allow)
+    return;
+  throw Hdf5Error(file.string() + ": the checkpoint was written by stratum " + then +
+                  ", this is stratum " + code_version() +
+                  "; a restart continues bitwise only with the code that wrote the checkpoint "
+                  "(rebuild that version, or pass --allow-other-version to continue with this "
+                  "one anyway)");
+}
+
 RunCheckpoint prepare_run_checkpoint(const Case& c, const RunOptions& options,
                                      const std::string& kind, double interval_s,
                                      const std::vector<std::string>& specimens) {
@@ -108,6 +121,7 @@ RunCheckpoint prepare_run_checkpoint(const Case& c, const RunOptions& options,
   r.interval_s = interval_s;
   r.resolved_case = c.resolved_toml();
   r.allow_changed_case = options.allow_changed_case;
+  r.allow_other_version = options.allow_other_version;
   if (options.restart) {
     const std::filesystem::path& file = *options.restart;
     const Checkpoint index = Checkpoint::load(file);
@@ -123,6 +137,7 @@ RunCheckpoint prepare_run_checkpoint(const Case& c, const RunOptions& options,
     if (index.attribute("kind") != kind)
       throw Hdf5Error(file.string() + ": the checkpoint is of a '" + index.attribute("kind") +
                       "' run, this case is kind = '" + kind + "'");
+    check_code_version(index, file, options.allow_other_version);
     check_case(index, file, r.resolved_case, options.allow_changed_case);
     if (std::filesystem::weakly_canonical(std::filesystem::absolute(file).parent_path()) !=
         std::filesystem::weakly_canonical(std::filesystem::absolute(options.out_dir)))
@@ -158,6 +173,7 @@ void check_specimen_checkpoint(const Checkpoint& checkpoint, const SpecimenCheck
   if (specimen != options.specimen)
     throw Hdf5Error(options.file.string() + ": checkpoint of specimen '" + specimen +
                     "', expected '" + options.specimen + "'");
+  check_code_version(checkpoint, options.file, options.allow_other_version);
   check_case(checkpoint, options.file, options.resolved_case, options.allow_changed_case);
 }
 
@@ -167,6 +183,10 @@ std::string resume_command(const RunOptions& options) {
     cmd += " --set '" + s + "'";
   cmd += " --out " + options.out_dir.string() + " --restart " +
          (options.out_dir / "checkpoint.h5").string();
+  if (options.allow_changed_case)
+    cmd += " --allow-changed-case";
+  if (options.allow_other_version)
+    cmd += " --allow-other-version";
   return cmd;
 }
 

@@ -10,10 +10,15 @@
 //                                  loading-loop state, written every output.checkpoint_interval
 //                                  wall seconds and on SIGINT/SIGTERM, removed once the specimen's
 //                                  results are written.
+//   DIR/tunnel/checkpoint.h5       the tunnel run (kind = "tunnel", tunnel_checkpoint.hpp): DEM,
+//                                  grid, coupling, servo and phase state, same schedule.
 // On restart each specimen continues from its checkpoint when one exists and otherwise runs from
 // the start (the scenario skips specimens whose results exist). A checkpoint of another case is
 // refused unless --allow-changed-case; the comparison is on the resolved case text (every default
-// filled in), so a changed default is a changed case too.
+// filled in), so a changed default is a changed case too. A checkpoint written by another code
+// version (the root attribute code_version, code_version.hpp) is refused unless
+// --allow-other-version: a bitwise continuation needs the same code, and the state layout or the
+// physics may have changed between versions.
 #include "case_file.hpp"
 #include "hdf5_output.hpp"
 #include "scenario.hpp"
@@ -42,6 +47,7 @@ struct SpecimenCheckpoint {
   std::string resolved_case;  ///< stored; compared on restart
   bool restart = false;       ///< continue from `file` when it exists
   bool allow_changed_case = false;
+  bool allow_other_version = false;
   /// Tests: behave as if interrupted at the start of this loading step (< 0: never).
   std::int64_t stop_at_step = -1;
 };
@@ -54,6 +60,7 @@ struct RunCheckpoint {
   std::string resolved_case;
   bool restart = false; ///< --restart given: specimens continue from their checkpoints
   bool allow_changed_case = false;
+  bool allow_other_version = false;
   /// The options of one specimen; its checkpoint is out_dir/<specimen>/checkpoint.h5.
   SpecimenCheckpoint for_specimen(const std::string& specimen) const;
 };
@@ -64,7 +71,8 @@ double read_checkpoint_interval(Case& c);
 
 /// For a scenario's run(): with --restart, reads and checks the run index (a clear error for a
 /// missing, corrupt or foreign file, a specimen checkpoint given instead of the index, another
-/// scenario kind, or a changed case without --allow-changed-case); then writes the run index
+/// scenario kind, a changed case without --allow-changed-case, or another code version without
+/// --allow-other-version); then writes the run index
 /// out_dir/checkpoint.h5 listing `specimens`. Call before prepare_output_dir, so that a refused
 /// restart leaves the output directory (and its resolved_case.toml) as it was.
 RunCheckpoint prepare_run_checkpoint(const Case& c, const RunOptions& options,
@@ -72,8 +80,14 @@ RunCheckpoint prepare_run_checkpoint(const Case& c, const RunOptions& options,
                                      const std::vector<std::string>& specimens);
 
 /// Throws Hdf5Error naming the file when `checkpoint` is not the specimen checkpoint expected by
-/// `options` (another specimen, or another case unless allow_changed_case).
+/// `options` (another specimen, another code version unless allow_other_version, or another case
+/// unless allow_changed_case).
 void check_specimen_checkpoint(const Checkpoint& checkpoint, const SpecimenCheckpoint& options);
+
+/// Throws Hdf5Error naming `file` when `checkpoint` was written by another code version than this
+/// build's, unless `allow`.
+void check_code_version(const Checkpoint& checkpoint, const std::filesystem::path& file,
+                        bool allow);
 
 /// The `stratum run` command line that resumes an interrupted run (for the interrupt message).
 std::string resume_command(const RunOptions& options);

@@ -279,7 +279,7 @@ void ResultsFile::write() const {
       Handle meta(H5Gcreate2(f.get(), "meta", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
       write_string_attribute(meta.get(), "format", std::string(format_tag), file);
       write_scalar_attribute(meta.get(), "format_version", H5T_NATIVE_INT64, format_version, file);
-      write_string_attribute(meta.get(), "code_version", STRATUM_VERSION, file);
+      write_string_attribute(meta.get(), "code_version", code_version(), file);
       write_scalar_attribute(meta.get(), "seed", H5T_NATIVE_UINT64, seed_, file);
       write_string_dataset(meta.get(), "resolved_case", resolved_case_, file);
     }
@@ -693,7 +693,7 @@ void Checkpoint::save(const std::filesystem::path& file) const {
     Handle root(H5Gopen2(f.get(), "/", H5P_DEFAULT), H5Gclose);
     write_string_attribute(root.get(), "format", std::string(format_tag), fname);
     write_scalar_attribute(root.get(), "format_version", H5T_NATIVE_INT64, format_version, fname);
-    write_string_attribute(root.get(), "code_version", STRATUM_VERSION, fname);
+    write_string_attribute(root.get(), "code_version", code_version(), fname);
     write_scalar_attribute(root.get(), "content_hash", H5T_NATIVE_UINT64, content_hash(), fname);
     Handle data(H5Gcreate2(f.get(), "data", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
     for (const auto& [name, e] : data_) {
@@ -732,6 +732,10 @@ Checkpoint Checkpoint::load(const std::filesystem::path& file) {
                     ", this build of stratum reads version " + std::to_string(format_version));
   Checkpoint c;
   c.origin_ = fname;
+  // Checkpoints written before the code version was compared all have it; a file without one is
+  // reported as of an unknown version (checkpoint_state.cpp refuses it unless told).
+  c.written_by_ = r.has_attribute("/", "code_version") ? r.string_attribute("/", "code_version")
+                                                       : std::string("unknown");
   if (r.has("/data")) {
     for (const auto& p : r.dataset_paths("/data")) {
       const std::string name = p.substr(std::string("/data/").size());

@@ -11,10 +11,13 @@
 //   /history/<name>  1-D float64, one entry per output row, attribute unit
 //   /final/<name>    float64 (n) or (n, n_components) or int64 (n), attribute unit
 // Checkpoint layout:
-//   /                attributes format = "stratum-checkpoint", format_version, code_version,
+//   /                attributes format = "stratum-checkpoint", format_version, code_version
+//                    (code_version.hpp: version + git commit of the build that wrote it),
 //                    content_hash (FNV-1a 64 of every dataset and attribute, detects damage)
 //   /data/<name>     float64 / int64 / uint8 1-D datasets (name may contain '/' for groups)
 //   /attributes/<n>  string datasets (resolved case, rng state text, ...)
+#include "code_version.hpp"
+
 #include <cstdint>
 #include <filesystem>
 #include <map>
@@ -146,6 +149,9 @@ public:
   static Checkpoint load(const std::filesystem::path& file);
   /// FNV-1a 64 over all entries in name order (what content_hash stores).
   std::uint64_t content_hash() const;
+  /// The code version of the build that wrote a loaded checkpoint (its root attribute
+  /// code_version; "unknown" when absent); this build's code_version() for one made in memory.
+  const std::string& written_by_version() const { return written_by_; }
 
 private:
   struct Entry {
@@ -158,6 +164,7 @@ private:
   std::map<std::string, Entry> data_;
   std::map<std::string, std::string> attributes_;
   std::string origin_ = "checkpoint"; // file name for messages once loaded
+  std::string written_by_ = code_version();
 };
 
 } // namespace stratum::driver

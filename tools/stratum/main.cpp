@@ -2,6 +2,7 @@
 // Each subcommand lives in its own file (commands.hpp lists them); main only dispatches and turns
 // every error into a message and a non-zero exit code. Under mpirun it also starts and ends MPI
 // (mpi_context.hpp): every rank runs the same command, rank 0 prints and writes the summaries.
+#include "code_version.hpp"
 #include "commands.hpp"
 #include "mpi_context.hpp"
 
@@ -15,7 +16,7 @@ int main(int argc, char** argv) {
   try {
     mpi::Session session(argc, argv);
     CLI::App app{"stratum: 2D bonded-particle DEM of layered rock coupled to a TI elastic grid"};
-    app.set_version_flag("--version", std::string("stratum ") + STRATUM_VERSION);
+    app.set_version_flag("--version", "stratum " + stratum::driver::code_version());
     app.require_subcommand(1);
     stratum::driver::register_commands(app);
     try {

@@ -1,5 +1,5 @@
 // `stratum run CASE.toml [--out DIR] [--set key=value]... [--restart DIR/checkpoint.h5
-//  [--allow-changed-case]] [--quiet] [--threads N]`
+//  [--allow-changed-case] [--allow-other-version]] [--quiet] [--threads N]`
 // Loads the case, applies the overrides, hands it to the scenario of its `kind`. --restart takes
 // the run index that an interrupted run leaves in its output directory (checkpoint_state.hpp).
 #include "case_file.hpp"
@@ -28,10 +28,15 @@ void register_run_command(CLI::App& app, std::function<int()>& action) {
                   "continue an interrupted run from its checkpoint index DIR/checkpoint.h5 "
                   "(DIR = the run's --out directory; give the same --out): specimens with "
                   "results are kept, specimens with a checkpoint continue bitwise, the others "
-                  "start again (brazilian, ucs)");
+                  "start again (brazilian, ucs); a tunnel run continues bitwise from its last "
+                  "checkpoint");
   cmd->add_flag("--allow-changed-case", opts->allow_changed_case,
                 "with --restart: accept a case that differs from the checkpoint's (the state is "
                 "continued with the new case's parameters)");
+  cmd->add_flag("--allow-other-version", opts->allow_other_version,
+                "with --restart: accept a checkpoint written by another code version (stratum "
+                "--version; the continuation is then not guaranteed to be bitwise, nor even "
+                "sound, if the state layout or the physics changed)");
   cmd->add_flag("--resume", opts->resume,
                 "continue a run in the same --out directory: specimens whose result file "
                 "(disc_result.json, ucs_result.json) holds this case's result are not run again");

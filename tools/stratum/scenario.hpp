@@ -8,6 +8,7 @@
 // add one line to all_scenarios() in scenario.cpp.
 #include "case_file.hpp"
 
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <optional>
@@ -23,9 +24,13 @@ struct RunOptions {
   std::vector<std::string> overrides;           ///< --set key=value, already applied to the Case
   std::optional<std::filesystem::path> restart; ///< --restart FILE
   bool allow_changed_case = false;              ///< --allow-changed-case with --restart
+  bool allow_other_version = false;             ///< --allow-other-version with --restart
   bool quiet = false;                           ///< --quiet: no progress lines
   bool resume = false;                          ///< --resume: skip finished specimens
   int threads = 0;                              ///< --threads (0: OpenMP default)
+  /// Tests (kind = tunnel): behave as if SIGINT arrived at the first checkpoint point at or after
+  /// this DEM step (< 0: never).
+  std::int64_t stop_at_step = -1;
 };
 
 struct Scenario {
