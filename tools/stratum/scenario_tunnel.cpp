@@ -22,6 +22,9 @@
 // of particles, contacts, cracks, walls (servo stage), the grid .vtu and the coupling interface
 // .vtp (grid_vtk.hpp): after installation, at the coupled equilibrium, every output.interval
 // cycles of the excavation and at the end.
+// Checkpoints (tunnel_checkpoint.hpp): at the start of any cycle of stages 2-5, every
+// output.checkpoint_interval and on SIGINT/SIGTERM; `--restart DIR/checkpoint.h5` continues
+// bitwise from the stage the checkpoint was taken in.
 //
 // Resolution (spec §5.7): the paper has 60,285 particles in a 40 m x 40 m region with a minimum
 // diameter of 5.8 cm. The default here is COARSE so that genesis → final equilibrium fits the
@@ -32,8 +35,10 @@
 #include "dem_vtk.hpp"
 #include "grid_vtk.hpp"
 #include "json_writer.hpp"
+#include "progress.hpp"
 #include "rock_library.hpp"
 #include "scenario.hpp"
+#include "tunnel_checkpoint.hpp"
 #include "vtk_output.hpp"
 
 #include "stratum/continuum/continuum_model.hpp"
@@ -90,6 +95,7 @@ struct TunnelInputs {
   bool vtk = true;
   std::int64_t output_interval = 5000; ///< excavation cycles between VTK snapshots (0: stages only)
   int dem_threads = 1;
+  double checkpoint_interval = 1800.0; ///< output.checkpoint_interval [s] (checkpoint_state.hpp)
 };
 
 TunnelInputs read_inputs(Case& c) {
@@ -144,6 +150,7 @@ TunnelInputs read_inputs(Case& c) {
   in.final_max_steps = c.integer("solve.final_max_steps", 120000, 1, 1'000'000'000);
   in.vtk = c.boolean("output.vtk", true);
   in.output_interval = c.integer("output.interval", 5000, 0, 1'000'000'000);
+  in.checkpoint_interval = read_checkpoint_interval(c);
   in.dem_threads = static_cast<int>(c.integer("run.dem_threads", 1, 1, 256));
   g.n_threads = in.dem_threads;
   try {
@@ -186,7 +193,14 @@ template <class Sim, class F> void for_each_contact(const Sim& sim, F&& f) {
 int run(Case& c, const RunOptions& options) {
   const TunnelInputs in = read_inputs(c);
   c.finish();
+  // Checkpoints (tunnel_checkpoint.hpp): the run index is checked and written before the output
+  // directory is touched, so a refused restart leaves it as it was.
+  TunnelCheckpoint ck(
+      prepare_run_checkpoint(c, options, "tunnel", in.checkpoint_interval, {"tunnel"})
+          .for_specimen("tunnel"),
+      options.stop_at_step);
   prepare_output_dir(c, options);
+  install_interrupt_handlers();
   const auto t_start = std::chrono::steady_clock::now();
   auto since = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
@@ -199,9 +213,15 @@ int run(Case& c, const RunOptions& options) {
   const double a = 0.5 * in.tunnel_diameter;
 
   // 1. Genesis and bonds.
-  say("genesis of the DEM region (" + in.packing + ")");
+  if (ck.resumed())
+    say("restart from the checkpoint at DEM step " + std::to_string(ck.resumed_step()) + " (" +
+        tunnel_phase_name(ck.phase()) + "): no genesis, the checkpoint's packing");
+  else
+    say("genesis of the DEM region (" + in.packing + ")");
   dem::Packing pk;
-  if (in.packing == "genesis") {
+  if (ck.resumed()) {
+    pk = ck.packing(in.genesis);
+  } else if (in.packing == "genesis") {
     pk = dem::pack_specimen(in.genesis);
   } else {
     // Box packing of the DEM core (box_packing.hpp): radius expansion in a square box of
@@ -387,7 +407,36 @@ int run(Case& c, const RunOptions& options) {
     vtk_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   };
   std::uint64_t install_steps = 0;
-  for (; install_steps < static_cast<std::uint64_t>(in.install_max_steps); ++install_steps) {
+  // Checkpoints: what the run has built so far; a restart loads the checkpoint's states here and
+  // restores each registered variable where it is registered (tunnel_checkpoint.hpp).
+  ck.set_packing(pk);
+  if (bond_in_situ && ck.phase() > TunnelPhase::installation) {
+    // A restart past the bonding: bonds installed on the rebuilt packing give the batches their
+    // settings (gap ratios, default strengths, joint sets) and the new-pair policy, which are not
+    // state; the checkpoint's contacts then replace these (as a specimen restart does).
+    dem::InstallationCounts ic = dem::install_flat_joints(sim, rp.installation);
+    dem::install_smooth_joints(sim, rp.joint_sets, rp.installation.gap_ratio, ic);
+    dem::use_rock_new_pair_policy(sim);
+  }
+  ck.attach(sim, log, servo);
+  ck.track("installation/steps", install_steps);
+  ck.track("bonds/n_flat_joints", rep.n_flat_joints);
+  ck.track("bonds/n_bonded", rep.n_bonded);
+  ck.track("bonds/n_gapped", rep.n_gapped);
+  ck.track("bonds/n_slit", rep.n_slit);
+  ck.track("bonds/n_smooth_joints", rep.n_smooth_joints);
+  ck.track("bonds/n_smooth_joints_gapped", rep.n_smooth_joints_gapped);
+  ck.track("vtk/snapshots", n_snapshots);
+  ck.track("vtk/seconds", vtk_seconds);
+  if (ck.resumed()) // the snapshots written after the checkpoint are written again
+    for (PvdSeries* s :
+         {&pvd_particles, &pvd_contacts, &pvd_cracks, &pvd_walls, &pvd_grid, &pvd_interface})
+      *s = PvdSeries::resume(s->path(), sim.time());
+  for (; ck.phase() == TunnelPhase::installation &&
+         install_steps < static_cast<std::uint64_t>(in.install_max_steps);
+       ++install_steps) {
+    if (ck.point())
+      return report_interrupted(options);
     const double f = std::min(1.0, static_cast<double>(install_steps + 1) /
                                        static_cast<double>(in.install_ramp_steps));
     servo.settings().sigma_x = f * in.sigma_x;
@@ -409,7 +458,8 @@ int run(Case& c, const RunOptions& options) {
       break;
   }
   std::uint64_t bond_hold_steps = 0;
-  if (bond_in_situ) {
+  ck.track("bonds/hold_steps", bond_hold_steps);
+  if (bond_in_situ && ck.phase() == TunnelPhase::installation) {
     dem::InstallationCounts ic = dem::install_flat_joints(sim, rp.installation);
     dem::install_smooth_joints(sim, rp.joint_sets, rp.installation.gap_ratio, ic);
     dem::use_rock_new_pair_policy(sim);
@@ -419,17 +469,25 @@ int run(Case& c, const RunOptions& options) {
     rep.n_smooth_joints_gapped = ic.n_smooth_joints_gapped;
     say("bonds installed at the in-situ stress: " + std::to_string(rep.n_flat_joints) + " FJ, " +
         std::to_string(rep.n_smooth_joints) + " SJ");
+  }
+  if (bond_in_situ) {
+    ck.advance(TunnelPhase::bond_hold);
     // The servo holds the in-situ stress while the stress-free smooth joints take up load.
-    for (; bond_hold_steps < static_cast<std::uint64_t>(in.install_max_steps); ++bond_hold_steps) {
+    for (; ck.phase() == TunnelPhase::bond_hold &&
+           bond_hold_steps < static_cast<std::uint64_t>(in.install_max_steps);
+         ++bond_hold_steps) {
+      if (ck.point())
+        return report_interrupted(options);
       servo.update();
       sim.step();
       if (bond_hold_steps > 200 && bond_hold_steps % 100 == 0 &&
           servo.max_stress_error() < in.install_tolerance && sim.unbalanced_force_ratio() < 1e-3)
         break;
     }
-    install_steps += bond_hold_steps;
+    if (ck.phase() == TunnelPhase::bond_hold) // a restart past the hold restored the sum
+      install_steps += bond_hold_steps;
   }
-  const std::size_t install_cracks = log.n_events();
+  std::size_t install_cracks = log.n_events();
   // Where and of which type the installation cracks are (issue 6 step 3: they must be ~0; a
   // concentration at the box sides points at the walls, one in the interior at the loading).
   std::array<std::int64_t, dem::n_crack_modes> install_by_type{};
@@ -442,13 +500,20 @@ int run(Case& c, const RunOptions& options) {
         ++install_near_walls;
     }
   }
-  const double install_error = servo.max_stress_error();
+  double install_error = servo.max_stress_error();
+  // A restart past the installation: its records as the straight run made them.
+  ck.track("installation/cracks", install_cracks);
+  ck.track("installation/cracks_by_type", install_by_type);
+  ck.track("installation/cracks_near_walls", install_near_walls);
+  ck.track("installation/stress_error", install_error);
   say("in-situ stress installed: " + std::to_string(install_steps) + " steps, stress error " +
       std::to_string(install_error) + ", cracks " + std::to_string(install_cracks));
-  snapshot();
+  if (ck.phase() < TunnelPhase::coupled_equilibrium)
+    snapshot();
 
   // 3. The grid on the post-installation box.
-  const auto box = servo.box();
+  auto box = servo.box();
+  ck.track("grid/box", box);
   rs.center_x = 0.5 * (box[0] + box[1]), rs.center_y = 0.5 * (box[2] + box[3]);
   rs.hole_half_width = 0.5 * (box[1] - box[0]), rs.hole_half_height = 0.5 * (box[3] - box[2]);
   continuum::TransverselyIsotropicConstants mat =
@@ -464,14 +529,40 @@ int run(Case& c, const RunOptions& options) {
   for (std::size_t w : walls)
     sim.walls()[w].contact.friction = in.rock.particle_contact.friction;
   auto& p = sim.particles();
-  for (std::size_t i = 0; i < p.size(); ++i)
-    p.vx[i] = p.vy[i] = p.omega[i] = 0.0; // calm once (spec §5.3)
-  coupling::CoupledSystem system(sim, grid, walls);
+  if (ck.phase() < TunnelPhase::coupled_equilibrium)
+    for (std::size_t i = 0; i < p.size(); ++i)
+      p.vx[i] = p.vy[i] = p.omega[i] = 0.0; // calm once (spec §5.3)
+  ck.attach_grid(grid); // a restart in the coupled stages: the grid's state, then the coupling's
+  const coupling::CouplingState* restored = ck.coupling_state();
+  coupling::CoupledSystem system =
+      restored ? coupling::CoupledSystem(sim, grid, walls, coupling::CoupledSettings{}, *restored)
+               : coupling::CoupledSystem(sim, grid, walls);
+  ck.attach_system(system);
+  ck.advance(TunnelPhase::coupled_equilibrium);
   grid_out = &grid, system_out = &system;
-  const std::uint64_t coupled_start = system.n_cycles();
-  const auto eq =
-      system.solve(in.target_ratio, static_cast<std::uint64_t>(in.equilibrium_max_steps), 500);
-  const std::size_t pre_cracks = log.n_events();
+  std::uint64_t coupled_start = system.n_cycles();
+  ck.track("coupled/start", coupled_start);
+  // system.solve(target, max, 500) with a checkpoint point before every cycle: the same cycles
+  // (solve runs cycle(500) between its ratio checks, and cycle(n) is n single cycles).
+  coupling::CoupledSolveReport eq;
+  ck.track("coupled/cycles", eq.steps);
+  ck.track("coupled/converged", eq.converged);
+  ck.track("coupled/ratio", eq.ratio);
+  const auto eq_max = static_cast<std::uint64_t>(in.equilibrium_max_steps);
+  while (ck.phase() == TunnelPhase::coupled_equilibrium && eq.steps < eq_max) {
+    if (ck.point())
+      return report_interrupted(options);
+    system.cycle(1);
+    if (++eq.steps % 500 == 0 || eq.steps == eq_max) {
+      eq.ratio = system.combined_ratio();
+      if (eq.ratio <= in.target_ratio) {
+        eq.converged = true;
+        break;
+      }
+    }
+  }
+  std::size_t pre_cracks = log.n_events();
+  ck.track("coupled/cracks", pre_cracks);
   {
     char buf[200];
     std::snprintf(buf, sizeof buf,
@@ -481,7 +572,8 @@ int run(Case& c, const RunOptions& options) {
                   system.grid_ratio(), system.timestep(), pre_cracks);
     say(buf);
   }
-  snapshot();
+  if (ck.phase() < TunnelPhase::excavation)
+    snapshot();
 
   // 4. Excavation.
   excavation_ref = ReferencePositions::capture(p);
@@ -504,6 +596,15 @@ int run(Case& c, const RunOptions& options) {
       f0x[i1] -= f.fx, f0y[i1] -= f.fy, m0[i1] += f.m1;
     }
   });
+  // A restart in the excavation: the core, its forces and the reference as the straight run
+  // computed them before removing the core (the removal below is then already in the state).
+  ck.track("excavation/ref_x", excavation_ref.x);
+  ck.track("excavation/ref_y", excavation_ref.y);
+  ck.track("excavation/core", core);
+  ck.track("excavation/f0x", f0x);
+  ck.track("excavation/f0y", f0y);
+  ck.track("excavation/m0", m0);
+  ck.track("excavation/n_core", n_core);
   auto erase_core = [&](auto& batch) {
     for (std::size_t k = 0; k < batch.pairs.size(); ++k)
       if (core[batch.pairs.i1[k]] || core[batch.pairs.i2[k]]) {
@@ -511,25 +612,38 @@ int run(Case& c, const RunOptions& options) {
         batch.pairs.any_erase = true;
       }
   };
-  erase_core(sim.linear());
-  erase_core(sim.batch<dem::FlatJointBatch>());
-  erase_core(sim.batch<dem::SmoothJointBatch>());
-  for (std::size_t i = 0; i < p.size(); ++i)
-    if (core[i]) {
-      p.set_radius(i, 1e-6); // inert: touches nothing, held at rest
-      p.fixed[i] = 1;
-      p.vx[i] = p.vy[i] = p.omega[i] = 0.0;
-    }
-  sim.request_rebuild();
+  if (ck.phase() < TunnelPhase::excavation) {
+    erase_core(sim.linear());
+    erase_core(sim.batch<dem::FlatJointBatch>());
+    erase_core(sim.batch<dem::SmoothJointBatch>());
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (core[i]) {
+        p.set_radius(i, 1e-6); // inert: touches nothing, held at rest
+        p.fixed[i] = 1;
+        p.vx[i] = p.vy[i] = p.omega[i] = 0.0;
+      }
+    sim.request_rebuild();
+  }
   const bool relax = in.excavation == "relaxation";
-  const std::uint64_t exc_step = sim.step_count();
+  std::uint64_t exc_step = sim.step_count();
   std::uint64_t final_cycles = 0;
   std::size_t cracks_at_window = log.n_events();
   std::uint64_t window_start = 0;
   bool converged = false;
   std::string criterion = "none";
   double ratio = 0.0, ratio_at_window = 0.0;
+  ck.track("excavation/start_step", exc_step);
+  ck.track("excavation/cycles", final_cycles);
+  ck.track("excavation/window_cracks", cracks_at_window);
+  ck.track("excavation/window_start", window_start);
+  ck.track("excavation/ratio", ratio);
+  ck.track("excavation/window_ratio", ratio_at_window);
+  ck.advance(TunnelPhase::excavation);
   while (final_cycles < static_cast<std::uint64_t>(in.final_max_steps)) {
+    // Not before the first cycle: the core's contacts are flagged but not yet removed, and the
+    // set-up above, which a restart runs again (read-only), reads the contact forces' layout.
+    if (final_cycles > 0 && ck.point())
+      return report_interrupted(options);
     if (relax && final_cycles <= static_cast<std::uint64_t>(in.relaxation_steps)) {
       const double f =
           1.0 - static_cast<double>(final_cycles) / static_cast<double>(in.relaxation_steps);
@@ -717,7 +831,7 @@ int run(Case& c, const RunOptions& options) {
       .field("coupled_steps", system.n_cycles())
       .field("timestep_s", system.timestep())
       .field("vtk_snapshots", n_snapshots)
-      .field("wall_s", since());
+      .field("wall_s", ck.wall_before() + since());
   j.key("cost_s")
       .begin_object()
       .field("genesis", pk.report.wall_seconds)
@@ -728,6 +842,7 @@ int run(Case& c, const RunOptions& options) {
       .end_object();
   j.end_object();
   j.save(out / "summary.json");
+  ck.finish();
   say("wrote " + (out / "summary.json").string());
   return converged ? 0 : 3;
 }
@@ -740,6 +855,7 @@ Scenario make_tunnel_scenario() {
   s.description = "coupled DEM/FD tunnel excavation in layered rock (paper §6)";
   s.validate = [](Case& c) { read_inputs(c); };
   s.run = run;
+  s.restartable = true;
   return s;
 }
 
