@@ -23,6 +23,7 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <set>
 #include <string>
 #include <thread>
@@ -209,6 +210,29 @@ TEST_CASE("tunnel restart: stopped in any stage and restarted, the outputs equal
     CHECK(c.ints("state/core/step").at(0) == stop.step);
     const auto ck_kb = static_cast<double>(fs::file_size(ck)) / 1024.0;
 
+    if (std::string(stop.phase) == "installation") {
+      // A damaged or foreign state file: refused, naming it, before any work.
+      const std::string good = read_text(ck);
+      auto refusal = [&] {
+        try {
+          (void)run_tunnel(out, {-1, true, false});
+        } catch (const Hdf5Error& e) {
+          return std::string(e.what());
+        }
+        return std::string("(accepted)");
+      };
+      write_text(ck, good.substr(0, good.size() / 2));
+      std::string msg = refusal();
+      CHECK_MESSAGE(msg.find(ck.string() + ": cannot open the HDF5 file (truncated or corrupt)") !=
+                        std::string::npos,
+                    msg);
+      fs::copy_file(out / "checkpoint.h5", ck, fs::copy_options::overwrite_existing);
+      msg = refusal();
+      CHECK_MESSAGE(msg.find(ck.string() + ": a Stratum checkpoint but not of a specimen run") !=
+                        std::string::npos,
+                    msg);
+      std::ofstream(ck, std::ios::binary) << good;
+    }
     if (std::string(stop.phase) == "coupled_equilibrium") {
       // Another code version: refused, naming both versions and the override (before anything
       // is written: the checkpoint stays), then accepted with it.
