@@ -141,9 +141,7 @@ double process_cpu_s() {
 
 int run_bench_dem(const BenchDemOptions& o) {
   using namespace stratum::dem;
-  if (o.model == "flat_joint")
-    return run_bench_dem_flat_joint(o.particles, o.threads, o.steps, o.warmup, o.seed, o.energy);
-  if (o.model != "linear")
+  if (o.model != "linear" && o.model != "flat_joint")
     throw std::invalid_argument("bench dem --model = " + o.model +
                                 ": known models: linear, flat_joint");
   if (o.threads < 1)
@@ -173,6 +171,16 @@ int run_bench_dem(const BenchDemOptions& o) {
     const double side = read_lammps_packing(*sim, o.data, po.density, o.tile);
     std::cout << "packing: " << sim->particles().size() << " disks from " << o.data << ", "
               << side * 1e3 << " mm box closed by 4 walls\n";
+  }
+  if (o.model == "flat_joint") {
+    BenchFlatJointOptions fo;
+    fo.particles = o.particles, fo.threads = o.threads, fo.steps = o.steps;
+    fo.warmup = o.warmup, fo.seed = o.seed, fo.energy = o.energy, fo.repeats = o.repeats;
+    if (!o.data.empty()) {
+      fo.packing = &sim->particles();
+      fo.packing_name = o.data + (o.tile > 1 ? " x" + std::to_string(o.tile * o.tile) : "");
+    }
+    return run_bench_dem_flat_joint(fo);
   }
   const BoxPacking pack = o.data.empty() ? make_box_packing(*sim, po) : BoxPacking{};
   const double pack_s =
@@ -215,9 +223,10 @@ int run_bench_dem(const BenchDemOptions& o) {
   js.precision(6);
   const std::size_t n_particles = sim->particles().size();
   js << "{\"benchmark\": \"dem\", \"model\": \"" << o.model << "\", \"packing\": \""
-     << (o.data.empty() ? std::string("box") : o.data) << "\", \"particles\": " << n_particles
-     << ", \"contacts\": " << std::llround(contacts) << ", \"verlet_pairs\": " << sim->n_pairs()
-     << ", \"steps\": " << o.steps << ", \"repeats\": " << std::max(1, o.repeats)
+     << (o.data.empty() ? std::string("box") : o.data) << "\", \"tile\": " << o.tile
+     << ", \"particles\": " << n_particles << ", \"contacts\": " << std::llround(contacts)
+     << ", \"verlet_pairs\": " << sim->n_pairs() << ", \"steps\": " << o.steps
+     << ", \"repeats\": " << std::max(1, o.repeats)
      << ", \"mean_wall_s\": " << wall_sum / std::max(1, o.repeats) << ", \"threads\": " << o.threads
      << ", \"wall_s\": " << wall_s
      << ", \"contact_steps_per_s\": " << contacts * double(o.steps) / wall_s
