@@ -2,7 +2,8 @@
 #include "stratum/continuum/continuum_model.hpp"
 #include "stratum/continuum/parameter_check.hpp"
 
-#include <cstring>
+#include <bit>
+#include <cstdint>
 #include <string>
 
 namespace stratum::continuum {
@@ -54,8 +55,8 @@ void ContinuumModel::restore(const GridState& s) {
   for (std::size_t n = 0; n < nn; ++n) {
     // Bit for bit: the restarted run rebuilds the grid with the same arithmetic, and any other
     // grid, however close, would not continue bitwise.
-    if (std::memcmp(&s.node_x[n], &grid_.x[n], sizeof(double)) != 0 ||
-        std::memcmp(&s.node_y[n], &grid_.y[n], sizeof(double)) != 0)
+    if (std::bit_cast<std::uint64_t>(s.node_x[n]) != std::bit_cast<std::uint64_t>(grid_.x[n]) ||
+        std::bit_cast<std::uint64_t>(s.node_y[n]) != std::bit_cast<std::uint64_t>(grid_.y[n]))
       throw InvalidParameter("grid state node " + std::to_string(n) + " x", s.node_x[n],
                              "the saved grid has this node elsewhere than the rebuilt grid (x = " +
                                  std::to_string(grid_.x[n]) + " m): another grid was built");

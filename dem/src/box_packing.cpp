@@ -48,8 +48,9 @@ BoxPacking make_box_packing(LinearSimulation& sim, const BoxPackingOptions& o) {
   for (std::size_t k = 0; k < o.n_particles; ++k) {
     const double rk = c0 * r[k];
     const double play = 0.5 * h - rk;
-    const double x = (double(k % n_side) + 0.5) * h + play * (2.0 * uniform01(rng) - 1.0);
-    const double y = (double(k / n_side) + 0.5) * h + play * (2.0 * uniform01(rng) - 1.0);
+    const std::size_t column = k % n_side, row = k / n_side; // grid cell of disk k
+    const double x = (double(column) + 0.5) * h + play * (2.0 * uniform01(rng) - 1.0);
+    const double y = (double(row) + 0.5) * h + play * (2.0 * uniform01(rng) - 1.0);
     p.add(x, y, rk, o.density);
   }
   LinearModel wall;

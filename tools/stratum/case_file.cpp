@@ -865,6 +865,7 @@ std::vector<std::string> Case::keys_under(std::string_view table_key) const {
   std::stable_sort(keys.begin(), keys.end(),
                    [](const auto& a, const auto& b) { return a.first < b.first; });
   std::vector<std::string> out;
+  out.reserve(keys.size());
   for (auto& k : keys)
     out.push_back(std::move(k.second));
   return out;

@@ -318,7 +318,7 @@ void ResultsFile::write() const {
   });
 }
 
-ResultsFile ResultsFile::resume(std::filesystem::path path, double max_step) {
+ResultsFile ResultsFile::resume(const std::filesystem::path& path, double max_step) {
   ResultsFile rf(path);
   std::error_code ec;
   if (!std::filesystem::exists(path, ec))

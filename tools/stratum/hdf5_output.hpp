@@ -51,7 +51,7 @@ public:
   /// <= max_step.
   /// A missing file gives an empty ResultsFile. Throws Hdf5Error for a file that is not a results
   /// file of this format version.
-  static ResultsFile resume(std::filesystem::path path, double max_step);
+  static ResultsFile resume(const std::filesystem::path& path, double max_step);
   /// The resolved case text and the random seed, stored under /meta with the code version.
   void set_meta(std::string resolved_case_toml, std::uint64_t seed);
   /// The history columns, once, before the first row (e.g. step, time, unbalanced_ratio, ...).

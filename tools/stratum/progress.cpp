@@ -76,11 +76,9 @@ void ProgressReporter::print(const ProgressSample& s, bool final_line) {
   // The rate over the last interval reacts to slow-downs (cracking); the final line reports the
   // mean over the whole run.
   double rate = std::numeric_limits<double>::quiet_NaN();
-  if (final_line && since_start > 0.0)
-    rate = static_cast<double>(s.step - first_step_) / since_start;
-  else if (since_last > 0.0 && printed_any_)
+  if (!final_line && since_last > 0.0 && printed_any_)
     rate = static_cast<double>(s.step - last_step_) / since_last;
-  else if (since_start > 0.0)
+  else if (since_start > 0.0) // the final line, or nothing printed yet
     rate = static_cast<double>(s.step - first_step_) / since_start;
   double eta = -1.0;
   if (!final_line && s.fraction_done > 0.0 && s.fraction_done <= 1.0)

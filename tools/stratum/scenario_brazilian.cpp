@@ -360,6 +360,7 @@ BrazilianSetOutcome run_brazilian_set(const std::vector<BrazilianRun>& runs,
     return runs[discs[k].run].out_dir / dir_of(k) / "disc_result.json";
   };
   std::vector<std::string> fingerprints;
+  fingerprints.reserve(runs.size());
   for (const auto& r : runs)
     fingerprints.push_back(text_fingerprint(r.resolved_case));
 
