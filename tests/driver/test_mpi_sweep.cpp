@@ -31,6 +31,26 @@ bool mpi_usable() {
   return true;
 }
 
+// Under the asan preset (tools/test_asan.sh; GCC defines __SANITIZE_ADDRESS__ and stratum is built
+// with the same flags as this test) the ranks run with LeakSanitizer off: Open MPI 4.1 does not
+// free its own allocations at MPI_Finalize (ompi_op_base_op_select, orte_init, hwloc, its MCA
+// plugins), about 120 kB in 3300 blocks per rank. No suppression can name them: ASan records
+// one-frame stacks for malloc (its fast unwinder stops in the Debian libraries, built without frame
+// pointers), and the frame is often in a plugin that MPI_Finalize already dlclose'd ("<unknown
+// module>"). fast_unwind_on_malloc=0 makes the stacks complete (libmpi, libopen-rte below
+// Session::Session) but ran a 2-disc sweep 4 times slower (1 min -> 4 min). Address and UB checks
+// stay on in the ranks, and the serial runs of this file (serial_reference, the --resume run) keep
+// leak detection, as every other stratum process of the suite does.
+std::string sanitizer_options() {
+#ifdef __SANITIZE_ADDRESS__
+  const char* o = std::getenv("ASAN_OPTIONS");
+  const std::string base = (o != nullptr && *o != '\0') ? std::string(o) + ":" : "";
+  return " -x 'ASAN_OPTIONS=" + base + "detect_leaks=0'";
+#else
+  return "";
+#endif
+}
+
 // mpirun settings for a container: root needs --allow-run-as-root; shared memory without the
 // single-copy (CMA) mechanism, which containers usually forbid; --oversubscribe for 3 ranks on 2
 // cores. One OpenMP thread per rank so the ranks, not the threads, share the specimens.
@@ -41,6 +61,7 @@ std::string mpirun(int n_ranks, const std::string& args, const std::string& env 
     cmd += " --allow-run-as-root";
   if (!env.empty())
     cmd += " -x STRATUM_TEST_FAIL_SPECIMENS";
+  cmd += sanitizer_options();
   cmd += " " + std::string(STRATUM_BINARY) + " " + args + " 2>&1";
   return cmd;
 }
