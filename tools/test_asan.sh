@@ -17,6 +17,9 @@ cmake --build --preset asan -j "$(nproc)"
 # driver's error status 2, so the bad-input tests see it too), UBSan aborts (the preset builds with
 # -fno-sanitize-recover), LeakSanitizer reports leaks at exit. No suppressions are needed so far;
 # should a system library need one, put it in a file and add it to LSAN_OPTIONS with its reason.
+# One exception: tests/driver/test_mpi_sweep.cpp gives its mpirun ranks detect_leaks=0 (Open MPI's
+# own allocations at MPI_Finalize, which no suppression can match; reason there); its serial runs
+# and every other stratum process keep leak detection.
 # allocator_may_return_null=1: a damaged HDF5 file (tests/driver/test_corrupt_files.cpp) makes the
 # HDF5 library ask malloc for a size read from the damaged metadata (e.g. 0x5a00000110 bytes);
 # glibc returns NULL and HDF5 reports an error, which the test checks; ASan by default aborts
