@@ -1,8 +1,10 @@
 // ctest-labels: slow verification
 // The full default-resolution tunnel cases (issue 6 verification item 5 and the performance
-// target): the default case (theta = 45 deg, lambda = 1) from genesis to final equilibrium within
-// 10 min; at lambda = 1 the damaged zone's principal axis within 15 deg of the layer normal for
-// theta = 0, 45, 90 (paper §6.2). Each case takes ~1-2 min on 2 loaded cores.
+// target; paper §6.2-6.3): the default case (theta = 45 deg, lambda = 1) from genesis to final
+// equilibrium within 10 min; at lambda = 1 the damaged zone's principal axis within 15 deg of the
+// layer normal for theta = 0, 45, 90; homogeneous rock at lambda = 0.5 and 2 damaged along the
+// minor principal stress direction; layered rock (theta = 45) at lambda != 1 between the two.
+// Seven cases of ~2-3 min each on an idle core (README, docs/validation.md §6).
 #include "scenario_test_util.hpp"
 
 #include <doctest/doctest.h>
@@ -24,33 +26,61 @@ double axis_difference(double a, double b) {
   const double d = std::fmod(std::abs(a - b), 180.0);
   return std::min(d, 180.0 - d);
 }
+// How far axis x lies outside the shorter arc between axes a and b (0 inside) [deg]: inside,
+// d(x, a) + d(x, b) = d(a, b); a distance e beyond an end adds 2 e.
+double outside_arc(double x, double a, double b) {
+  return 0.5 * (axis_difference(x, a) + axis_difference(x, b) - axis_difference(a, b));
+}
+struct CaseResult {
+  double orientation = 0.0, wall_s = 0.0;
+};
+CaseResult run_case(const std::string& name) {
+  const auto dir = scratch_dir("tunnel_" + name);
+  const RunResult r = run_stratum("run " + std::string(STRATUM_SOURCE_DIR) + "/cases/tunnel/" +
+                                  name + ".toml --out " + (dir / "out").string() + " --quiet");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const std::string s = read_text(dir / "out" / "summary.json");
+  // Issue 6 step 3: installation cracks ~0 (bonds at the in-situ stress; measured 0.1-0.3 % of
+  // the bonds, against 3.3 % with bonds at the seating stress).
+  const double bonds = json_number(s, "n_flat_joints") + json_number(s, "n_smooth_joints");
+  std::cout << name << ": damage axis " << json_number(s, "damage_orientation_deg")
+            << " deg, installation cracks " << json_number(s, "install_cracks") << " of " << bonds
+            << " bonds, cracks after excavation " << json_number(s, "n_cracks_after_excavation")
+            << ", wall " << json_number(s, "wall_s") << " s\n";
+  CHECK(json_number(s, "install_cracks") < 0.01 * bonds);
+  return {json_number(s, "damage_orientation_deg"), json_number(s, "wall_s")};
+}
 } // namespace
 
 TEST_CASE("tunnel cases at lambda = 1: damage normal to the layers; default case under 10 min") {
   for (int theta : {45, 0, 90}) {
-    const auto dir = scratch_dir("tunnel_theta" + std::to_string(theta));
-    const std::string name = "theta" + std::to_string(theta) + "_lambda1.toml";
-    const RunResult r = run_stratum("run " + std::string(STRATUM_SOURCE_DIR) + "/cases/tunnel/" +
-                                    name + " --out " + (dir / "out").string() + " --quiet");
-    INFO(r.output);
-    REQUIRE(r.exit_code == 0);
-    const std::string s = read_text(dir / "out" / "summary.json");
-    const double orientation = json_number(s, "damage_orientation_deg");
+    const CaseResult r = run_case("theta" + std::to_string(theta) + "_lambda1");
     const double normal = theta + 90.0;
-    const double diff = axis_difference(orientation, normal);
-    std::cout << "tunnel theta = " << theta << " deg: damage axis " << orientation
-              << " deg, layer normal " << normal << " deg, difference " << diff << " deg, wall "
-              << json_number(s, "wall_s") << " s\n";
-    // Issue 6 step 3: installation cracks ~0 (bonds at the in-situ stress; measured 0.1-0.3 % of
-    // the bonds, against 3.3 % with bonds at the seating stress).
-    const double bonds = json_number(s, "n_flat_joints") + json_number(s, "n_smooth_joints");
-    std::cout << "  installation cracks " << json_number(s, "install_cracks") << " of " << bonds
-              << " bonds, cracks after excavation " << json_number(s, "n_cracks_after_excavation")
-              << "\n";
-    CHECK(json_number(s, "install_cracks") < 0.01 * bonds);
+    const double diff = axis_difference(r.orientation, normal);
+    std::cout << "  layer normal " << normal << " deg, difference " << diff << " deg\n";
     // Issue 6 item 5: within 15 deg of the layer normal.
     CHECK(diff < 15.0);
     if (theta == 45) // issue 6 performance target: < 10 min
-      CHECK(json_number(s, "wall_s") < 600.0);
+      CHECK(r.wall_s < 600.0);
+  }
+}
+
+// Paper §6.3: sigma_x = 15, sigma_y = 30 MPa at lambda = 0.5 (minor principal stress along x,
+// 0 deg); sigma_x = 30, sigma_y = 15 MPa at lambda = 2 (along y, 90 deg).
+TEST_CASE("tunnel cases at lambda != 1: homogeneous along sigma_min, layered in between") {
+  for (const char* lambda : {"0.5", "2"}) {
+    const double minor = std::string(lambda) == "0.5" ? 0.0 : 90.0;
+    const CaseResult h = run_case(std::string("homogeneous_lambda") + lambda);
+    const double dh = axis_difference(h.orientation, minor);
+    std::cout << "  minor principal stress " << minor << " deg, difference " << dh << " deg\n";
+    // Issue 6 item 5, the same 15 deg as at lambda = 1 (the estimator's scatter over seeds).
+    CHECK(dh < 15.0);
+    const CaseResult l = run_case(std::string("theta45_lambda") + lambda);
+    const double out = outside_arc(l.orientation, 135.0, minor);
+    std::cout << "  between the layer normal 135 deg and " << minor << " deg: outside by " << out
+              << " deg\n";
+    // "Between the two": on the arc from the layer normal to sigma_min, same 15 deg allowance.
+    CHECK(out < 15.0);
   }
 }

@@ -24,11 +24,15 @@
 // cycles of the excavation and at the end.
 //
 // Resolution (spec §5.7): the paper has 60,285 particles in a 40 m x 40 m region with a minimum
-// diameter of 5.8 cm. The default here is COARSE so that genesis → final equilibrium fits the
-// issue's 10 min on 2 cores: a 10 m x 10 m region, minimum diameter 16 cm (R_max/R_min 1.66, mean
-// diameter ≈ 21 cm, ≈ 2,400 particles, ≈ 3 particles per 0.6 m layer), a 3 m tunnel. Set
-// dem.region_size = "40 m" and dem.min_radius = "2.9 cm" for the paper's region and minimum size
-// (≈ 3.5e5 particles at this uniform grading, see spec §5.7).
+// diameter of 5.8 cm. The default keeps the paper's minimum diameter, 5.8 cm (R_max/R_min 1.66,
+// uniform: mean diameter 7.7 cm, ≈ 7.8 particles per 0.6 m layer, inside spec §5.7's 6-10), in a
+// 10 m x 10 m region around a 3 m tunnel: 17,689 particles (0.29 of the paper's count, in 1/16 of
+// its area), genesis → final equilibrium ≈ 2.5-3 min of CPU at θ = 45°, λ = 1 (issue 6 target
+// < 10 min). The resolution study of docs/tunnel_validation.md (16, 8 and 5.8 cm) found that the
+// former 16 cm default (3 particles per layer) cannot resolve a layer. Set dem.region_size =
+// "40 m" for the paper's region at its minimum size (≈ 2.8e5 particles at this uniform grading;
+// the paper's count implies a graded region, spec §5.7).
+#include "atomic_file.hpp"
 #include "dem_vtk.hpp"
 #include "grid_vtk.hpp"
 #include "json_writer.hpp"
@@ -52,11 +56,11 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <limits>
 #include <memory>
 #include <numbers>
+#include <sstream>
 
 namespace stratum::driver {
 
@@ -100,7 +104,7 @@ TunnelInputs read_inputs(Case& c) {
   const double region = c.quantity("dem.region_size", Dim::length, 10.0, Range::positive());
   g.width = g.height = region;
   g.center_x = g.center_y = 0.0;
-  g.min_radius = c.quantity("dem.min_radius", Dim::length, 0.08, Range::positive());
+  g.min_radius = c.quantity("dem.min_radius", Dim::length, 0.029, Range::positive());
   g.radius_ratio =
       c.quantity("dem.radius_ratio", Dim::dimensionless, 1.66, Range::closed(1.0, 10.0));
   g.porosity = c.quantity("dem.porosity", Dim::dimensionless, 0.16, Range::closed(0.1, 0.5));
@@ -612,7 +616,16 @@ int run(Case& c, const RunOptions& options) {
     depth[static_cast<std::size_t>(s)] =
         std::max(depth[static_cast<std::size_t>(s)], std::hypot(dx, dy) - a);
   }
-  // Principal (major) axis of the second moment of the crack positions about the tunnel centre.
+  // Principal (major) axis of the second moment of the crack positions about the tunnel centre
+  // (spec §5.6), excavation cracks only, each crack weighted equally. About the centre, not the
+  // crack centroid: the damaged zone of a circular tunnel under a uniform far field is symmetric
+  // about the tunnel axis (two lobes), so the centre is known and the centroid is not an estimate
+  // of it; a one-sided crack set's centroid moves off the tunnel and its axis would measure the
+  // lobe's own elongation instead of its direction from the tunnel. Compared on the resolution
+  // study (docs/tunnel_validation.md): the centroid variant and a direction-only variant (unit
+  // vectors, no r^2 leverage of far cracks) agree with this one within ~5 deg where the cracks
+  // form a zone (100-200 cracks, lambda != 1); none of them recovers an axis from the 10-50
+  // scattered cracks of the layered lambda = 1 cases.
   auto principal_axis = [](double xx, double yy, double xy) {
     double d = 0.5 * std::atan2(2.0 * xy, xx - yy) * kDeg;
     return d < 0 ? d + 180.0 : d;
@@ -646,11 +659,26 @@ int run(Case& c, const RunOptions& options) {
   // Outputs.
   const auto& out = options.out_dir;
   {
-    std::ofstream f(out / "damage_by_sector.csv");
+    std::ostringstream f;
     f << "# damaged-zone depth per 10 deg sector (crack radius - tunnel radius), from +x CCW\n"
          "sector_start_deg,depth_m\n";
     for (int s = 0; s < n_sectors; ++s)
       f << 10 * s << "," << depth[static_cast<std::size_t>(s)] << "\n";
+    write_file_atomically(out / "damage_by_sector.csv", f.str());
+  }
+  {
+    // Every crack of the run (the Brazilian specimens' cracks.csv format); step >=
+    // excavation_start_step (summary.json) are the excavation's. Lets the damage metrics be
+    // recomputed, e.g. with another estimator.
+    std::string csv = "x_m,y_m,nx,ny,type,step,time_s\n";
+    char buf[256];
+    for (const auto& e : log.events()) {
+      std::snprintf(buf, sizeof buf, "%.9g,%.9g,%.6g,%.6g,%s,%lld,%.9g\n", e.x, e.y, e.nx, e.ny,
+                    std::string(dem::crack_mode_name(e.mode)).c_str(),
+                    static_cast<long long>(e.step), e.time);
+      csv += buf;
+    }
+    write_file_atomically(out / "cracks.csv", csv);
   }
   if (in.output_interval == 0 || final_cycles % static_cast<std::uint64_t>(in.output_interval) != 0)
     snapshot(); // the final state (unless the loop just wrote it)
@@ -688,6 +716,7 @@ int run(Case& c, const RunOptions& options) {
   j.field("coupled_equilibrium_cycles", eq.steps)
       .field("coupled_equilibrium_ratio", eq.ratio)
       .field("cracks_before_excavation", pre_cracks)
+      .field("excavation_start_step", exc_step)
       .field("excavation_cycles", final_cycles)
       .field("converged", converged)
       .field("equilibrium_criterion", criterion)
