@@ -220,6 +220,9 @@ def main():
       "(lateral strain of the gauge grains on both faces).")
     w("- Not run in this session: Table 3 cases 1, 4, 5 (case files `cases/brazilian/table3_case*.toml`), the full "
       "convergence study (`cases/brazilian/convergence_basic.toml`), 3 seeds per angle.\n")
+    w("## 6. Tunnel excavation (issue 6)\n")
+    w("Resolution study, damage orientations and the default case's cost: `docs/tunnel_validation.md` "
+      "(hand-written; not produced by this script).\n")
     with open(md, "w") as f:
         f.write("\n".join(L) + "\n")
     print(md)
