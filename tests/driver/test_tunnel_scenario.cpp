@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <sstream>
 #include <string>
 
 using namespace scenario_test;
@@ -71,6 +72,26 @@ TEST_CASE("tunnel: a small layered scene runs from genesis to final equilibrium"
   // 36 sectors of 10 deg plus the header lines.
   const std::string csv = read_text(dir / "out" / "damage_by_sector.csv");
   CHECK(std::count(csv.begin(), csv.end(), '\n') == 38);
+  // cracks.csv: one row per crack of the run (before and after the excavation); the excavation's
+  // rows are those from excavation_start_step on, n_cracks_after_excavation of them.
+  const std::string cracks = read_text(dir / "out" / "cracks.csv");
+  CHECK(cracks.rfind("x_m,y_m,nx,ny,type,step,time_s\n", 0) == 0);
+  const double first_step = json_number(s, "excavation_start_step");
+  std::size_t n_rows = 0, n_exc = 0;
+  std::istringstream in(cracks);
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    ++n_rows;
+    std::size_t pos = 0;
+    for (int k = 0; k < 5; ++k)
+      pos = line.find(',', pos) + 1;
+    if (std::stod(line.substr(pos)) >= first_step)
+      ++n_exc;
+  }
+  CHECK(static_cast<double>(n_rows) ==
+        json_number(s, "cracks_before_excavation") + json_number(s, "n_cracks_after_excavation"));
+  CHECK(static_cast<double>(n_exc) == json_number(s, "n_cracks_after_excavation"));
 }
 
 TEST_CASE("tunnel: bad input names the key") {
