@@ -4,7 +4,8 @@
 // equilibrium within 10 min; at lambda = 1 the damaged zone's principal axis within 15 deg of the
 // layer normal for theta = 0, 45, 90; homogeneous rock at lambda = 0.5 and 2 damaged along the
 // minor principal stress direction; layered rock (theta = 45) at lambda != 1 between the two.
-// Seven cases of ~2-3 min each on an idle core (README, docs/validation.md §6).
+// Seven cases of 2-3.5 min of CPU each (docs/tunnel_validation.md §2-3). Measured there: theta = 0
+// and 90 deg miss the 15 deg (the damage at lambda = 1 is a few tens of cracks), the rest pass.
 #include "scenario_test_util.hpp"
 
 #include <doctest/doctest.h>
