@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <numbers>
 #include <string>
 
@@ -25,11 +26,40 @@ std::string num(double v, const char* f = "%.9g") {
   return buf;
 }
 
-std::string q(double v, double scale, const char* unit) {
+// The shortest %.Ng text of v / factor (N = 9..17) that reads back (strtod, as the case reader's
+// from_chars: both round correctly) to a number y with y * factor == v exactly; "" if none does.
+std::string round_trip_text(double v, double factor) {
+  char buf[64];
+  for (int digits = 9; digits <= 17; ++digits) {
+    std::snprintf(buf, sizeof buf, "%.*g", digits, v / factor);
+    if (std::strtod(buf, nullptr) * factor == v)
+      return buf;
+  }
+  return "";
+}
+
+// A quantity of calibrated_rock.toml, as the case reader parses it (value = number × the unit's
+// factor, case_file.cpp). The file must reproduce the calibration's runs exactly: a strength
+// rounded to 9 digits changes a 20 mm disc's peak by up to ~4 % (crack paths switch; measured on
+// the Leubsdorfer gneiss, docs/calibration.md), so the value is written in the display unit when a
+// text there reads back to the same double, else in the SI unit (factor 1: %.17g always does).
+std::string q(double v, double factor, const char* unit, const char* si_unit) {
+  const std::string t = round_trip_text(v, factor);
   char buf[96];
-  std::snprintf(buf, sizeof buf, "\"%.9g %s\"", v / scale, unit);
+  if (!t.empty())
+    std::snprintf(buf, sizeof buf, "\"%s %s\"", t.c_str(), unit);
+  else
+    std::snprintf(buf, sizeof buf, "\"%.17g %s\"", v, si_unit);
   return buf;
 }
+
+// A plain number of calibrated_rock.toml that reads back to the same double.
+std::string exact(double v) {
+  const std::string t = round_trip_text(v, 1.0);
+  return t.empty() ? num(v, "%.17g") : t;
+}
+
+constexpr double kDegFactor = std::numbers::pi / 180.0; // the reader's "deg" (case_file.cpp)
 
 std::string toml_string(const std::string& s) {
   std::string o = "\"";
@@ -79,36 +109,36 @@ std::string rock_toml_entry(const RockDefinition& r, const std::string& name,
                             const std::string& comment, const CalibrationTargets* targets) {
   std::string s = "# " + comment + "\n[" + name + "]\n";
   s += "description = " + toml_string(r.description) + "\n";
-  s += "density = " + q(r.density, 1.0, "kg/m3") + "\n\n";
+  s += "density = " + q(r.density, 1.0, "kg/m3", "kg/m3") + "\n\n";
   s += "[" + name + ".particle]\n";
-  s += "effective_modulus = " + q(r.particle_contact.effective_modulus, 1e9, "GPa") + "\n";
-  s += "stiffness_ratio = " + num(r.particle_contact.stiffness_ratio) + "\n";
-  s += "friction_coefficient = " + num(r.particle_contact.friction) + "\n\n";
+  s += "effective_modulus = " + q(r.particle_contact.effective_modulus, 1e9, "GPa", "Pa") + "\n";
+  s += "stiffness_ratio = " + exact(r.particle_contact.stiffness_ratio) + "\n";
+  s += "friction_coefficient = " + exact(r.particle_contact.friction) + "\n\n";
   const auto& fj = r.flat_joint;
   const auto& in = r.installation;
   s += "[" + name + ".flat_joint]\n";
-  s += "effective_modulus = " + q(fj.effective_modulus, 1e9, "GPa") + "\n";
-  s += "stiffness_ratio = " + num(fj.stiffness_ratio) + "\n";
-  s += "tensile_strength = " + q(in.tensile_strength_mean, 1e6, "MPa") + "\n";
-  s += "tensile_strength_sd = " + q(in.tensile_strength_sd, 1e6, "MPa") + "\n";
-  s += "cohesion = " + q(in.cohesion_mean, 1e6, "MPa") + "\n";
-  s += "cohesion_sd = " + q(in.cohesion_sd, 1e6, "MPa") + "\n";
-  s += "friction_angle = " + q(fj.friction_angle * kDeg, 1.0, "deg") + "\n";
-  s += "friction_coefficient = " + num(fj.friction_coefficient) + "\n";
-  s += "gap_ratio = " + num(in.gap_ratio) + "\n";
-  s += "slit_fraction = " + num(in.slit_fraction) + "\n";
+  s += "effective_modulus = " + q(fj.effective_modulus, 1e9, "GPa", "Pa") + "\n";
+  s += "stiffness_ratio = " + exact(fj.stiffness_ratio) + "\n";
+  s += "tensile_strength = " + q(in.tensile_strength_mean, 1e6, "MPa", "Pa") + "\n";
+  s += "tensile_strength_sd = " + q(in.tensile_strength_sd, 1e6, "MPa", "Pa") + "\n";
+  s += "cohesion = " + q(in.cohesion_mean, 1e6, "MPa", "Pa") + "\n";
+  s += "cohesion_sd = " + q(in.cohesion_sd, 1e6, "MPa", "Pa") + "\n";
+  s += "friction_angle = " + q(fj.friction_angle, kDegFactor, "deg", "rad") + "\n";
+  s += "friction_coefficient = " + exact(fj.friction_coefficient) + "\n";
+  s += "gap_ratio = " + exact(in.gap_ratio) + "\n";
+  s += "slit_fraction = " + exact(in.slit_fraction) + "\n";
   s += "n_elements = " + std::to_string(fj.n_elements) + "\n";
-  s += "radius_multiplier = " + num(fj.radius_multiplier) + "\n\n";
+  s += "radius_multiplier = " + exact(fj.radius_multiplier) + "\n\n";
   const auto& sj = r.smooth_joint;
   s += "[" + name + ".smooth_joint]\n";
-  s += "normal_stiffness = " + q(sj.normal_stiffness, 1e9, "GPa/m") + "\n";
-  s += "shear_stiffness = " + q(sj.shear_stiffness, 1e9, "GPa/m") + "\n";
-  s += "tensile_strength = " + q(sj.tensile_strength, 1e6, "MPa") + "\n";
-  s += "cohesion = " + q(sj.cohesion, 1e6, "MPa") + "\n";
-  s += "friction_angle = " + q(sj.friction_angle * kDeg, 1.0, "deg") + "\n";
-  s += "friction_coefficient = " + num(sj.friction_coefficient) + "\n";
-  s += "dilation_angle = " + q(sj.dilation_angle * kDeg, 1.0, "deg") + "\n";
-  s += "spacing = " + q(r.joint_spacing, 1e-3, "mm") + "\n\n";
+  s += "normal_stiffness = " + q(sj.normal_stiffness, 1e9, "GPa/m", "Pa/m") + "\n";
+  s += "shear_stiffness = " + q(sj.shear_stiffness, 1e9, "GPa/m", "Pa/m") + "\n";
+  s += "tensile_strength = " + q(sj.tensile_strength, 1e6, "MPa", "Pa") + "\n";
+  s += "cohesion = " + q(sj.cohesion, 1e6, "MPa", "Pa") + "\n";
+  s += "friction_angle = " + q(sj.friction_angle, kDegFactor, "deg", "rad") + "\n";
+  s += "friction_coefficient = " + exact(sj.friction_coefficient) + "\n";
+  s += "dilation_angle = " + q(sj.dilation_angle, kDegFactor, "deg", "rad") + "\n";
+  s += "spacing = " + q(r.joint_spacing, 1e-3, "mm", "m") + "\n\n";
   // The lab block: the calibration targets where given, else the starting rock's.
   RockLabTargets lab = r.lab;
   if (targets != nullptr) {
@@ -123,22 +153,22 @@ std::string rock_toml_entry(const RockDefinition& r, const std::string& name,
   }
   s += "[" + name + ".lab]\n";
   if (lab.e0)
-    s += "E0 = " + q(*lab.e0, 1e9, "GPa") + "\n";
+    s += "E0 = " + q(*lab.e0, 1e9, "GPa", "Pa") + "\n";
   if (lab.e90)
-    s += "E90 = " + q(*lab.e90, 1e9, "GPa") + "\n";
+    s += "E90 = " + q(*lab.e90, 1e9, "GPa", "Pa") + "\n";
   if (lab.paper_e0)
-    s += "paper_E0 = " + q(*lab.paper_e0, 1e9, "GPa") + "\n";
+    s += "paper_E0 = " + q(*lab.paper_e0, 1e9, "GPa", "Pa") + "\n";
   if (lab.paper_e90)
-    s += "paper_E90 = " + q(*lab.paper_e90, 1e9, "GPa") + "\n";
+    s += "paper_E90 = " + q(*lab.paper_e90, 1e9, "GPa", "Pa") + "\n";
   if (!lab.trend.empty())
     s += "trend = " + toml_string(lab.trend) + "\n";
   if (!lab.table1_strengths.empty()) {
     s += "table1_angles = [";
     for (std::size_t i = 0; i < lab.table1_angles.size(); ++i)
-      s += (i ? ", " : "") + q(lab.table1_angles[i] * kDeg, 1.0, "deg");
+      s += (i ? ", " : "") + q(lab.table1_angles[i], kDegFactor, "deg", "rad");
     s += "]\ntable1_strengths = [";
     for (std::size_t i = 0; i < lab.table1_strengths.size(); ++i)
-      s += (i ? ", " : "") + q(lab.table1_strengths[i], 1e6, "MPa");
+      s += (i ? ", " : "") + q(lab.table1_strengths[i], 1e6, "MPa", "Pa");
     s += "]\n";
   }
   return s;
