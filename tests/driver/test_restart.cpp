@@ -12,6 +12,7 @@
 #include "progress.hpp"
 #include "scenario_brazilian.hpp"
 #include "scenario_test_util.hpp"
+#include "spawn_stratum.hpp"
 
 #include "stratum/dem/bond_installation.hpp"
 #include "stratum/dem/genesis.hpp"
@@ -314,30 +315,7 @@ TEST_CASE("restart: a checkpoint of another case or specimen is refused; a damag
   CHECK_THROWS_WITH_AS(Checkpoint::load(damaged), doctest::Contains("damaged"), Hdf5Error);
 }
 
-namespace {
-
-// Starts `stratum args...` with stdout+stderr to `log`; returns the pid. Everything the child
-// needs is prepared before fork: between fork and exec only async-signal-safe calls are allowed
-// (other threads of this process may hold the allocator's lock).
-pid_t spawn_stratum(const std::vector<std::string>& args, const std::filesystem::path& log) {
-  std::vector<char*> argv;
-  argv.push_back(const_cast<char*>(STRATUM_BINARY));
-  for (const auto& a : args)
-    argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  const std::string log_path = log.string();
-  const pid_t pid = fork();
-  if (pid == 0) {
-    const int fd = open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    dup2(fd, 1);
-    dup2(fd, 2);
-    execv(STRATUM_BINARY, argv.data());
-    _exit(127);
-  }
-  return pid;
-}
-
-} // namespace
+namespace {} // namespace
 
 TEST_CASE("restart: stratum run interrupted by SIGINT checkpoints, exits, and resumes to the same "
           "summary.json") {

@@ -11,6 +11,7 @@
 #include "hdf5_output.hpp"
 #include "scenario.hpp"
 #include "scenario_test_util.hpp"
+#include "spawn_stratum.hpp"
 
 #include <doctest/doctest.h>
 #include <hdf5.h>
@@ -142,26 +143,6 @@ void set_code_version(const fs::path& file, const std::string& version) {
   REQUIRE(attr >= 0);
   REQUIRE(H5Awrite(attr, type, version.c_str()) >= 0);
   H5Aclose(attr), H5Sclose(space), H5Tclose(type), H5Gclose(root), H5Fclose(f);
-}
-
-// Starts `stratum args...` with stdout+stderr to `log`; returns the pid. Everything the child
-// needs is prepared before fork (only async-signal-safe calls between fork and exec).
-pid_t spawn_stratum(const std::vector<std::string>& args, const fs::path& log) {
-  std::vector<char*> argv;
-  argv.push_back(const_cast<char*>(STRATUM_BINARY));
-  for (const auto& a : args)
-    argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  const std::string log_path = log.string();
-  const pid_t pid = fork();
-  if (pid == 0) {
-    const int fd = open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    dup2(fd, 1);
-    dup2(fd, 2);
-    execv(STRATUM_BINARY, argv.data());
-    _exit(127);
-  }
-  return pid;
 }
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
