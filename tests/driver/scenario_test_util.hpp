@@ -34,9 +34,8 @@ struct RunResult {
   std::string output; ///< stdout + stderr
 };
 
-/// Runs `stratum <args>` (the binary the tests were built with) and captures its output.
-inline RunResult run_stratum(const std::string& args) {
-  const std::string cmd = std::string(STRATUM_BINARY) + " " + args + " 2>&1";
+/// Runs the shell command `cmd` and captures its standard output.
+inline RunResult run_shell(const std::string& cmd) {
   RunResult r;
   FILE* f = popen(cmd.c_str(), "r");
   if (!f)
@@ -47,6 +46,11 @@ inline RunResult run_stratum(const std::string& args) {
   const int status = pclose(f);
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
+}
+
+/// Runs `stratum <args>` (the binary the tests were built with) and captures its output.
+inline RunResult run_stratum(const std::string& args) {
+  return run_shell(std::string(STRATUM_BINARY) + " " + args + " 2>&1");
 }
 
 /// The small disc of the integration tests: D = 20 mm with the paper's grains (~1160 particles, a

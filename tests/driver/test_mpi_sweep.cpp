@@ -66,19 +66,6 @@ std::string mpirun(int n_ranks, const std::string& args, const std::string& env 
   return cmd;
 }
 
-RunResult run_shell(const std::string& cmd) {
-  RunResult r;
-  FILE* f = popen(cmd.c_str(), "r");
-  if (!f)
-    return {-1, "popen failed"};
-  char buf[4096];
-  while (std::fgets(buf, sizeof buf, f))
-    r.output += buf;
-  const int status = pclose(f);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
-
 // summary.json without its wall-clock lines (the only fields that differ between two runs).
 std::string without_wall_times(const std::string& json) {
   std::istringstream in(json);

@@ -622,21 +622,10 @@ int run(Case& c, const RunOptions& options) {
   ro.quiet = options.quiet;
   ro.resume = options.resume || options.restart.has_value();
   const BrazilianSetOutcome o = run_brazilian_set({br}, ro);
-  if (o.interrupted) {
-    if (!mpi::is_root())
-      return 130;
-    const int code = report_interrupted(options);
-    report_resumable(options.out_dir);
+  if (const int code = incomplete_set_status(o.interrupted, o.failures, options); code >= 0)
     return code;
-  }
-  if (!o.failures.empty()) {
-    if (mpi::is_root())
-      report_failures(options.out_dir, o.failures);
-    return kExitSpecimensFailed;
-  }
   if (!mpi::is_root())
     return 0; // rank 0 writes the summary and prints
-  clear_failures(options.out_dir);
   const BrazilianResults& r = o.results.front();
   write_brazilian_summary(options.out_dir / "summary.json", in, r);
   std::printf("Brazilian test, rock %s, D = %.1f mm, %zu seed(s)\n", in.rock.name.c_str(),

@@ -249,33 +249,13 @@ BrazilianSetOutcome run_points(const std::vector<Point>& pts, const RunOptions& 
   return o;
 }
 
-// The exit code of an incomplete set (interrupted or with failed discs), after the report; -1 for
-// a complete one.
-int incomplete_status(const BrazilianSetOutcome& o, const RunOptions& options) {
-  if (o.interrupted) {
-    if (!mpi::is_root())
-      return 130;
-    const int code = report_interrupted(options);
-    report_resumable(options.out_dir);
-    return code;
-  }
-  if (!o.failures.empty()) {
-    if (mpi::is_root())
-      report_failures(options.out_dir, o.failures);
-    return kExitSpecimensFailed;
-  }
-  if (mpi::is_root())
-    clear_failures(options.out_dir);
-  return -1;
-}
-
 int run_sweep(Case& c, const RunOptions& options) {
   const std::vector<Point> pts = read_sweep(c, &options);
   if (mpi::is_root())
     prepare_output_dir(c, options);
   install_interrupt_handlers();
   const BrazilianSetOutcome o = run_points(pts, options);
-  if (const int code = incomplete_status(o, options); code >= 0)
+  if (const int code = incomplete_set_status(o.interrupted, o.failures, options); code >= 0)
     return code;
   if (!mpi::is_root())
     return 0; // rank 0 writes the summaries and prints
@@ -364,7 +344,7 @@ int run_study(Case& c, const RunOptions& options) {
     prepare_output_dir(c, options);
   install_interrupt_handlers();
   const BrazilianSetOutcome o = run_points(pts, options);
-  if (const int code = incomplete_status(o, options); code >= 0)
+  if (const int code = incomplete_set_status(o.interrupted, o.failures, options); code >= 0)
     return code;
   if (!mpi::is_root())
     return 0; // rank 0 writes the summaries and prints

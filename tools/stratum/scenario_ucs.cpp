@@ -387,21 +387,10 @@ int run(Case& c, const RunOptions& options) {
       std::fprintf(stderr, "  warning: %s\n", w.c_str());
   };
   const ScheduleOutcome o = run_specimens(s);
-  if (o.interrupted) {
-    if (!mpi::is_root())
-      return 130;
-    const int code = report_interrupted(options);
-    report_resumable(options.out_dir);
+  if (const int code = incomplete_set_status(o.interrupted, o.failures, options); code >= 0)
     return code;
-  }
-  if (!o.failures.empty()) {
-    if (mpi::is_root())
-      report_failures(options.out_dir, o.failures);
-    return kExitSpecimensFailed;
-  }
   if (!mpi::is_root())
     return 0; // rank 0 writes the summary and prints
-  clear_failures(options.out_dir);
   std::vector<UcsResult> res;
   for (std::size_t k = 0; k < n_tasks; ++k)
     res.push_back(ucs_result_from_json(JsonValue::parse(*o.results[k], result_file(k).string())));

@@ -11,6 +11,7 @@
 #include "json_writer.hpp"
 #include "mpi_context.hpp"
 #include "progress.hpp"
+#include "scenario.hpp"
 
 #include <omp.h>
 
@@ -438,6 +439,25 @@ void report_resumable(const std::filesystem::path& out_dir) {
 void clear_failures(const std::filesystem::path& out_dir) {
   std::error_code ec;
   std::filesystem::remove(out_dir / "failures.json", ec);
+}
+
+int incomplete_set_status(bool interrupted, const std::vector<SpecimenFailure>& failures,
+                          const RunOptions& options) {
+  if (interrupted) {
+    if (!mpi::is_root())
+      return 130;
+    const int code = report_interrupted(options);
+    report_resumable(options.out_dir);
+    return code;
+  }
+  if (!failures.empty()) {
+    if (mpi::is_root())
+      report_failures(options.out_dir, failures);
+    return kExitSpecimensFailed;
+  }
+  if (mpi::is_root())
+    clear_failures(options.out_dir);
+  return -1;
 }
 
 std::string text_fingerprint(const std::string& text) {

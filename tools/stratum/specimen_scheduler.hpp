@@ -109,6 +109,14 @@ void report_resumable(const std::filesystem::path& out_dir);
 /// Rank 0 after a complete run: removes the failures.json of an earlier attempt.
 void clear_failures(const std::filesystem::path& out_dir);
 
+struct RunOptions;
+/// The end of a specimen set (every rank calls it): the exit code of an incomplete set after its
+/// report (interrupted: report_interrupted + report_resumable; failed specimens: report_failures
+/// and kExitSpecimensFailed; reports on rank 0 only), or -1 for a complete set, whose earlier
+/// failures.json rank 0 then removes.
+int incomplete_set_status(bool interrupted, const std::vector<SpecimenFailure>& failures,
+                          const RunOptions& options);
+
 /// 64-bit FNV-1a of `text` as 16 hex digits: the fingerprint a result file carries of the case
 /// that produced it.
 std::string text_fingerprint(const std::string& text);
