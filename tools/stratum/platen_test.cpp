@@ -359,7 +359,13 @@ PlatenTestResult run_platen_test(dem::RockSimulation& sim, dem::CrackLog& log,
     const double v = L.platen_velocity * std::min(1.0, (sim.time() - t0) / t_ramp);
     sim.walls()[top].vy = -v;
     sim.walls()[bot].vy = v;
-    sim.step();
+    // The state energies (kinetic, strain) are read only by the sample rows, so they are evaluated
+    // on the steps that write one (Simulation::step(bool)) instead of summing the strain of every
+    // FJ element on every step (the snapshot kernel was half the CPU of a 50 mm disc, perf). The
+    // forces are the same bitwise; a row written at the stop between two samples carries the
+    // energies of the last sample (it is post-peak: no quasi-static check reads it).
+    const bool sample = s % L.sample_interval == 0;
+    sim.step(sample);
     const auto& wt = sim.walls()[top];
     const auto& wb = sim.walls()[bot];
     const double f_top = wt.force_y, f_bot = -wb.force_y;
@@ -383,7 +389,6 @@ PlatenTestResult run_platen_test(dem::RockSimulation& sim, dem::CrackLog& log,
       st.peak_capture_force = ff;
       st.last_peak_capture = s;
     }
-    const bool sample = s % L.sample_interval == 0;
     std::string stop;
     // The drop must last stop_confirm_steps: a grain under a platen that slips (e.g. on a joint
     // plane through the load point at beta = 0) drops one platen's force for a few hundred steps,
