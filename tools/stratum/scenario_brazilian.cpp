@@ -97,7 +97,11 @@ BrazilianInputs read_brazilian_inputs(Case& c) {
   if (in.stress_radius > 0.25 * g.diameter)
     c.fail("monitor.stress_radius", "must be at most D/4 (a centre measurement, spec §7.4)");
   in.vtk = c.boolean("output.vtk", true);
-  in.dem_threads = static_cast<int>(c.integer("run.dem_threads", 1, 1, 256));
+  // 0: every thread of the rank for a disc (or genesis) that runs alone
+  // (SpecimenTask::dem_threads). Not the default: on a shared machine whose other core is busy the
+  // threads spin at every barrier (the 50 mm genesis took 124 s wall, 121 s CPU on 2 threads
+  // against 20 s, 15 s on 1).
+  in.dem_threads = static_cast<int>(c.integer("run.dem_threads", 1, 0, 256));
   in.checkpoint_interval = read_checkpoint_interval(c);
   c.finish();
   try {
@@ -435,7 +439,7 @@ BrazilianSetOutcome run_brazilian_set(const std::vector<BrazilianRun>& runs,
       reporter.update(ps);
     };
     // One DEM thread when specimens share the process (see the top of this file).
-    const int dt = t.shares_process ? 1 : in.dem_threads;
+    const int dt = t.dem_threads(in.dem_threads);
     const std::optional<DiscResult> r =
         run_disc(in, *packings.packings[pj], d.ia, d.is, runs[d.run].out_dir, dt, progress);
     if (!r || r->stop_reason == "interrupted")

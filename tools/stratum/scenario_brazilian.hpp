@@ -29,7 +29,8 @@ struct BrazilianInputs {
   double stress_radius = 0.0; ///< centre measurement circle radius [m] (spec §7.4)
   int max_release_steps = 3000;
   bool vtk = true;
-  int dem_threads = 1; ///< DEM threads of a specimen when specimens do not fill the threads
+  /// DEM threads of a specimen when specimens do not fill the threads (0: all of the rank's)
+  int dem_threads = 1;
   double checkpoint_interval = 1800.0; ///< output.checkpoint_interval: wall seconds (0 = on signal)
   /// Checkpoints and restart (checkpoint_state.hpp): set by the scenario's run() from the options;
   /// disabled for runs built in code (sweeps, tests), which then just stop on a signal.

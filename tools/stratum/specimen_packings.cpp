@@ -95,7 +95,7 @@ PackingSet pack_specimens(const std::vector<PackingJob>& jobs, bool quiet) {
   s.label = [&](std::size_t k) { return jobs[map[k]].label; };
   s.run = [&](const SpecimenTask& t) -> std::optional<std::string> {
     dem::GenesisParameters g = jobs[map[t.index]].parameters;
-    g.n_threads = t.shares_process ? 1 : jobs[map[t.index]].dem_threads;
+    g.n_threads = t.dem_threads(jobs[map[t.index]].dem_threads);
     return packing_to_bytes(dem::pack_specimen(g));
   };
   if (!quiet)

@@ -20,8 +20,8 @@ namespace stratum::driver {
 struct PackingJob {
   dem::GenesisParameters parameters; ///< with its seed
   std::string label;                 ///< for messages, e.g. "point_01/seed_2"
-  int dem_threads = 1;               ///< threads of the genesis when it runs alone in its process
-  bool needed = true;                ///< false: no specimen of it is left to run (resume)
+  int dem_threads = 1; ///< threads of the genesis when it runs alone in its process (0: all)
+  bool needed = true;  ///< false: no specimen of it is left to run (resume)
 };
 
 struct PackingSet {

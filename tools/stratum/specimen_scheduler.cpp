@@ -57,7 +57,7 @@ struct JobOutcome {
 };
 
 // Runs one job where it was handed out: the test hook, the job, the result file.
-JobOutcome execute(const SpecimenSchedule& s, std::size_t k, bool shares,
+JobOutcome execute(const SpecimenSchedule& s, std::size_t k, bool shares, int rank_threads,
                    const std::vector<std::string>& fail_labels) {
   JobOutcome o;
   try {
@@ -68,7 +68,7 @@ JobOutcome execute(const SpecimenSchedule& s, std::size_t k, bool shares,
     });
     if (fail)
       throw std::runtime_error("failed on purpose (test hook STRATUM_TEST_FAIL_SPECIMENS)");
-    std::optional<std::string> r = s.run(SpecimenTask{k, shares});
+    std::optional<std::string> r = s.run(SpecimenTask{k, shares, rank_threads});
     if (!r)
       return o;
     if (s.result_file) {
@@ -217,7 +217,7 @@ template <class F> void on_slots(int n_slots, F&& slot) {
 }
 
 // Rank 0's worker threads.
-void root_workers(const SpecimenSchedule& s, Ledger& ledger, int n_slots,
+void root_workers(const SpecimenSchedule& s, Ledger& ledger, int n_slots, int n_threads,
                   const std::vector<std::string>& fail_labels) {
   std::mutex error_mutex;
   std::exception_ptr error; // from on_result: it must not leave the parallel region
@@ -228,7 +228,7 @@ void root_workers(const SpecimenSchedule& s, Ledger& ledger, int n_slots,
         if (k < 0)
           return;
         ledger.record(static_cast<std::size_t>(k), 0,
-                      execute(s, static_cast<std::size_t>(k), n_slots > 1, fail_labels));
+                      execute(s, static_cast<std::size_t>(k), n_slots > 1, n_threads, fail_labels));
       }
     } catch (...) {
       std::lock_guard lock(error_mutex);
@@ -241,7 +241,7 @@ void root_workers(const SpecimenSchedule& s, Ledger& ledger, int n_slots,
 }
 
 // The worker threads of a rank other than 0: each asks rank 0 for jobs on its own reply tag.
-void remote_workers(const SpecimenSchedule& s, int n_slots,
+void remote_workers(const SpecimenSchedule& s, int n_slots, int n_threads,
                     const std::vector<std::string>& fail_labels) {
   std::mutex mpi_mutex; // MPI_THREAD_SERIALIZED: one MPI call at a time in this process
   std::exception_ptr error;
@@ -265,7 +265,7 @@ void remote_workers(const SpecimenSchedule& s, int n_slots,
         const std::int64_t k = std::stoll(reply->data);
         if (k < 0)
           return;
-        JobOutcome o = execute(s, static_cast<std::size_t>(k), n_slots > 1, fail_labels);
+        JobOutcome o = execute(s, static_cast<std::size_t>(k), n_slots > 1, n_threads, fail_labels);
         const char kind = o.kind == Kind::result ? 'R' : o.kind == Kind::failure ? 'F' : 'I';
         request = std::string(1, kind) + " " + std::to_string(slot) + " " + std::to_string(k) +
                   "\n" + o.text;
@@ -332,7 +332,7 @@ ScheduleOutcome run_specimens(const SpecimenSchedule& s) {
 
   if (mpi::size() == 1) {
     Ledger ledger(s, pending);
-    root_workers(s, ledger, n_slots, fail_labels);
+    root_workers(s, ledger, n_slots, n_threads, fail_labels);
     return ledger.finish();
   }
 
@@ -343,7 +343,7 @@ ScheduleOutcome run_specimens(const SpecimenSchedule& s) {
     std::exception_ptr local_error;
     std::thread workers([&] {
       try {
-        root_workers(s, ledger, n_slots, fail_labels);
+        root_workers(s, ledger, n_slots, n_threads, fail_labels);
       } catch (...) {
         local_error = std::current_exception();
       }
@@ -360,7 +360,7 @@ ScheduleOutcome run_specimens(const SpecimenSchedule& s) {
       std::rethrow_exception(local_error);
     outcome = ledger.finish();
   } else {
-    remote_workers(s, n_slots, fail_labels);
+    remote_workers(s, n_slots, n_threads, fail_labels);
   }
   // Every rank learns the failures and whether the run was interrupted (the exit code is the same
   // on every rank), and, when asked, every result.

@@ -38,6 +38,14 @@ struct SpecimenTask {
   /// True when other specimens run at the same time in this process: the job should use one
   /// thread (nested parallel regions cost more than they gain, see scenario_brazilian.cpp).
   bool shares_process = false;
+  /// OpenMP threads of this rank (SpecimenSchedule::n_threads resolved).
+  int rank_threads = 1;
+  /// The DEM threads of this job: 1 when it shares the process; otherwise `requested`, where 0
+  /// means every thread of the rank (a specimen that runs alone, e.g. the one genesis of a
+  /// one-seed curve or a single disc, then uses all cores; results do not depend on it).
+  int dem_threads(int requested) const {
+    return shares_process ? 1 : requested > 0 ? requested : rank_threads;
+  }
 };
 
 struct SpecimenFailure {

@@ -1,0 +1,46 @@
+// ctest-labels: unit
+// The DEM threads a specimen job is given (SpecimenTask::dem_threads, specimen_scheduler.hpp): one
+// when specimens share the process, run.dem_threads otherwise, all threads of the rank for 0.
+#include "specimen_scheduler.hpp"
+
+#include <doctest/doctest.h>
+
+#include <mutex>
+#include <vector>
+
+using stratum::driver::SpecimenTask;
+
+TEST_CASE("a lone specimen gets the requested threads, or the rank's for 0") {
+  const SpecimenTask lone{0, false, 4};
+  CHECK(lone.dem_threads(1) == 1);
+  CHECK(lone.dem_threads(3) == 3);
+  CHECK(lone.dem_threads(0) == 4);
+  const SpecimenTask shared{0, true, 4};
+  CHECK(shared.dem_threads(0) == 1);
+  CHECK(shared.dem_threads(3) == 1);
+}
+
+TEST_CASE("run_specimens tells each job whether it shares the process and the rank's threads") {
+  for (const std::size_t n_jobs : {std::size_t(1), std::size_t(3)}) {
+    CAPTURE(n_jobs);
+    stratum::driver::SpecimenSchedule s;
+    s.n_jobs = n_jobs;
+    s.n_threads = 2;
+    std::mutex m;
+    std::vector<SpecimenTask> seen;
+    s.run = [&](const SpecimenTask& t) -> std::optional<std::string> {
+      std::lock_guard lock(m);
+      seen.push_back(t);
+      return "ok";
+    };
+    const auto o = stratum::driver::run_specimens(s);
+    REQUIRE(o.complete());
+    REQUIRE(seen.size() == n_jobs);
+    for (const SpecimenTask& t : seen) {
+      CHECK(t.rank_threads == 2);
+      // One job: it runs alone and may use both threads; three jobs fill both slots.
+      CHECK(t.shares_process == (n_jobs > 1));
+      CHECK(t.dem_threads(0) == (n_jobs > 1 ? 1 : 2));
+    }
+  }
+}
