@@ -168,13 +168,22 @@ def main():
     if a and b:
         sa, sb = a["sigma_t_Pa"][0], b["sigma_t_Pa"][0]
         ch = (sa - sb) / sb
-        w(f"v = 0.05 m/s: sigma_t = {sa * 1e-6:.3f} MPa ({a['steps']} steps, {a['specimens'][0]['wall_s']:.1f} s); "
+        w(f"{'50' if full else '25'} mm disc: v = 0.05 m/s: sigma_t = {sa * 1e-6:.3f} MPa ({a['steps']} steps, {a['specimens'][0]['wall_s']:.1f} s); "
           f"v = 0.025 m/s: {sb * 1e-6:.3f} MPa ({b['steps']} steps, {b['specimens'][0]['wall_s']:.1f} s). "
           f"Change {pct(ch)} (target |change| < 3 %: {'met' if abs(ch) < 0.03 else 'MISSED'}). Platen force imbalance "
           f"{a['quasi_static']['force_balance_error_max']:.3f} / {b['quasi_static']['force_balance_error_max']:.3f}.\n")
-        w("The full study (v, v/2, v/4 and two particle sizes): `stratum run cases/brazilian/convergence_basic.toml`.\n")
     else:
         w("Not run.\n")
+    a, b = load(out, "perf_disc50"), load(out, "perf_disc50_half_speed")
+    if a and b:
+        sa, sb = a["sigma_t_Pa"][0], b["sigma_t_Pa"][0]
+        ch = (sa - sb) / sb
+        w(f"Paper size (50 mm, {a['specimens'][0]['n_particles']} grains): v = 0.05 m/s: sigma_t = {sa * 1e-6:.3f} MPa "
+          f"({a['steps']} steps); v = 0.025 m/s: {sb * 1e-6:.3f} MPa ({b['steps']} steps). Change {pct(ch)} "
+          f"(target |change| < 3 %: {'met' if abs(ch) < 0.03 else 'MISSED'}). Platen force imbalance "
+          f"{a['quasi_static']['force_balance_error_max']:.3f} / {b['quasi_static']['force_balance_error_max']:.3f}.\n")
+    if a or b:
+        w("The full study (v, v/2, v/4 and two particle sizes): `stratum run cases/brazilian/convergence_basic.toml`.\n")
 
     # 5. performance
     w("## 5. Performance (target: one disc < 20 s, a 7-angle curve with one seed < 2.5 min on 2 cores)\n")
@@ -189,6 +198,12 @@ def main():
           f"(target < 20 s: {'met' if d['wall_s'] + d['genesis_wall_s'] < 20 else 'MISSED'}).")
     else:
         w(" The 50 mm single-disc timing run did not finish in this session.")
+    c50 = load(out, "perf_curve50")
+    if c50:
+        gen = max(d["genesis_wall_s"] for d in c50["specimens"])
+        w(f" 7-angle curve, one seed, 50 mm discs: {c50['wall_s']:.1f} s wall including {gen:.1f} s genesis "
+          f"(slowest disc {c50['disc_wall_s_max']:.1f} s, {c50['steps']} steps in all, two discs in parallel; "
+          f"target < 150 s: {'met' if c50['wall_s'] < 150 else 'MISSED'}).")
     w("\n")
     w("## Notes: how the figures were made, what was tried, what is missing\n")
     w("- Peak and stop: the peak is the maximum of the 200-step moving average of F = (F_top + F_bot)/2; the run "
@@ -218,6 +233,28 @@ def main():
       "the paper-size figures come from `tools/validate.sh --full` (hours on this machine; not run in this session "
       "except the single 50 mm disc of acceptance 5). Poisson's ratio is recomputed here from history.csv "
       "(lateral strain of the gauge grains on both faces).")
+    w("- Performance (issue 4 acceptance 5, measured on the 50 mm disc at beta = 90 deg, seed 1, one thread, CPU "
+      "times from `/usr/bin/time -v` because the shared machine's load varied between 3 and 7). Profile (`perf record`): "
+      "the FJ kernel is 58 % of the CPU, integration and gather 22 %, the linear Verlet pairs 6 %, the SJ kernel 3 %; "
+      "the loading loop's own monitoring (moving averages, state captures, stress, samples) is below 1 %. The FJ "
+      "kernel evaluated the strain energy of every element on every step; it now does so on the sample steps only "
+      "(bitwise the same load curve and cracks; total CPU 94 s under perf -> 75 s, of which the genesis is 15 s). "
+      "The disc has 16,900 FJ contacts, so at the benchmark's 2.5e7 contact-steps/s (3.8e7 on two threads) its "
+      "~85,000 steps at 0.05 m/s need at least 57 s of FJ kernel on one thread (38 s on two): the loop runs at "
+      "~1,230 steps/s, 83 % of that bound, and the < 20 s target needs a faster step or fewer steps, not less "
+      "overhead. The 7-angle 50 mm curve of section 5 took 485 s user + 5 s system CPU (`/usr/bin/time -v`, "
+      "616,392 steps), so even on two idle cores it needs about (490 - 15) / 2 + 15 = 250 s plus the tail in which "
+      "the seventh disc runs alone.")
+    w("- Tried and not kept: (1) platen speed 0.1 m/s per platen: the 50 mm disc gave sigma_t = 6.884 MPa against "
+      "6.182 MPa at 0.05 m/s (+11.4 %, 46,928 steps), so the default stays 0.05 m/s (at 0.025 m/s: 5.982 MPa, see "
+      "section 4). (2) Two DEM threads in a disc that runs alone (`run.dem_threads = 0`, kept as an option): with the "
+      "other core busy the threads spin at every barrier and the 50 mm genesis took 124 s wall / 121 s CPU against "
+      "20 s / 15 s on one thread, so the default stays one thread per disc and a curve runs two discs at once. "
+      "(3) Genesis: 40,000 of its 43,500 steps are the ~20 relaxations before each sigma_0 measurement, every one "
+      "running its 2,000-step cap because the unbalanced-force ratio stalls at 4e-3 to 9e-3 (tolerance 1e-3). Ending "
+      "a relaxation once the mean stress had settled (5 checks within 2 % of sigma_0) cut it to 35,000 steps but "
+      "needed more servo iterations and gave a worse packing (floaters 5.1 % against 4.3 %, coordination 3.69 "
+      "against 3.73), as the comment in genesis.cpp predicts (a packing measured before it settles reads high).")
     w("- Not run in this session: Table 3 cases 1, 4, 5 (case files `cases/brazilian/table3_case*.toml`), the full "
       "convergence study (`cases/brazilian/convergence_basic.toml`), 3 seeds per angle.\n")
     w("## 6. Tunnel excavation (issue 6)\n")
