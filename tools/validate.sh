@@ -37,9 +37,12 @@ run() { # name case args...
 B="$root/cases/brazilian"
 # 1. Table 3 case 0 (also case 2 phi_s = 0.1 and case 3 sigma_c = c_b = 50 MPa: the same parameters).
 run case0 "$B/basic.toml" "${size[@]}" --set "test.seeds=$seeds"
-# 4. speed: the case-0 disc at beta = 90 deg at v/2 (v = the default, from case0).
-run case0_half_speed "$B/basic.toml" "${size[@]}" --set "test.seeds=[1]" --set 'test.angles=["90 deg"]' --set 'loading.platen_velocity="0.025 m/s"'
-run case0_speed_ref "$B/basic.toml" "${size[@]}" --set "test.seeds=[1]" --set 'test.angles=["90 deg"]'
+# 4. speed: case-0 discs at beta = 0, 45, 90 deg, seeds 1-4, at the default v and at v/2. Four
+# seeds because one disc's peak moves by up to 17 % between the two speeds (a different crack path),
+# more than the 3 % criterion, while the seed mean moves by ~2 %: the criterion is judged on means.
+speed=(--set 'test.seeds=[1,2,3,4]' --set 'test.angles=["0 deg","45 deg","90 deg"]' --set output.vtk=false)
+run case0_half_speed "$B/basic.toml" "${size[@]}" "${speed[@]}" --set 'loading.platen_velocity="0.025 m/s"'
+run case0_speed_ref "$B/basic.toml" "${size[@]}" "${speed[@]}"
 # 2. Table 3 case 2: phi_s = 0.3 and 0.4 (0.1 is case 0).
 run case2_phis_0.3 "$B/basic.toml" "${size[@]}" --set "test.seeds=$seeds" --set rock.flat_joint.slit_fraction=0.3
 run case2_phis_0.4 "$B/basic.toml" "${size[@]}" --set "test.seeds=$seeds" --set rock.flat_joint.slit_fraction=0.4

@@ -163,21 +163,43 @@ def main():
       "III phyllite, IV shale, V slate.\n")
 
     # 4. speed
-    w("## 4. Halving the platen speed (beta = 90 deg, seed 1)\n")
+    w("## 4. Halving the platen speed (case 0, beta = 0, 45, 90 deg, seeds 1-4)\n")
     a, b = load(out, "case0_speed_ref"), load(out, "case0_half_speed")
-    if a and b:
-        sa, sb = a["sigma_t_Pa"][0], b["sigma_t_Pa"][0]
-        ch = (sa - sb) / sb
-        w(f"{'50' if full else '25'} mm disc: v = 0.05 m/s: sigma_t = {sa * 1e-6:.3f} MPa ({a['steps']} steps, {a['specimens'][0]['wall_s']:.1f} s); "
-          f"v = 0.025 m/s: {sb * 1e-6:.3f} MPa ({b['steps']} steps, {b['specimens'][0]['wall_s']:.1f} s). "
-          f"Change {pct(ch)} (target |change| < 3 %: {'met' if abs(ch) < 0.03 else 'MISSED'}). Platen force imbalance "
-          f"{a['quasi_static']['force_balance_error_max']:.3f} / {b['quasi_static']['force_balance_error_max']:.3f}.\n")
+    if a and b and a["angles_deg"] == b["angles_deg"]:
+        # change = (sigma_t(v/2) - sigma_t(v)) / sigma_t(v): what halving the default speed does.
+        w(f"{'50' if full else '25'} mm discs, v = {a['platen_velocity_m_per_s']:g} m/s against "
+          f"v/2 = {b['platen_velocity_m_per_s']:g} m/s, seeds {a['seeds']}:\n")
+        w("| beta [deg] | mean sigma_t at v [MPa] (sd) | at v/2 [MPa] (sd) | change of the mean | per-disc changes |")
+        w("|---|---|---|---|---|")
+        per_disc = {}
+        for sa in a["specimens"]:
+            for sb in b["specimens"]:
+                if sa["beta_deg"] == sb["beta_deg"] and sa["seed"] == sb["seed"]:
+                    per_disc.setdefault(sa["beta_deg"], []).append((sb["sigma_t_Pa"] - sa["sigma_t_Pa"]) / sa["sigma_t_Pa"])
+        worst = 0.0
+        for k, beta in enumerate(a["angles_deg"]):
+            ma, mb = a["sigma_t_Pa"][k], b["sigma_t_Pa"][k]
+            ch = (mb - ma) / ma
+            worst = max(worst, abs(ch))
+            discs = " ".join(pct(c) for c in per_disc.get(beta, []))
+            w(f"| {beta:g} | {ma * 1e-6:.3f} ({a['sigma_t_sd_Pa'][k] * 1e-6:.3f}) | {mb * 1e-6:.3f} "
+              f"({b['sigma_t_sd_Pa'][k] * 1e-6:.3f}) | {pct(ch)} | {discs} |")
+        changes = [c for cs in per_disc.values() for c in cs]
+        sem = 0.0
+        if len(changes) > 1:
+            mean_c = sum(changes) / len(changes)
+            sem = (sum((c - mean_c) ** 2 for c in changes) / (len(changes) - 1) / len(changes)) ** 0.5
+        w(f"\nLargest change of a seed mean: {100 * worst:.1f} % (target < 3 %: {'met' if worst < 0.03 else 'MISSED'}); "
+          f"steps {a['steps']} at v, {b['steps']} at v/2. A single disc's change is larger than the criterion and "
+          "of either sign (its crack path differs between the two runs), so the criterion is read on seed means; "
+          f"the standard error of the mean per-disc change over all {len(changes)} discs is {100 * sem:.1f} %, "
+          "so the means resolve the 3 % criterion only roughly.\n")
     else:
         w("Not run.\n")
     a, b = load(out, "perf_disc50"), load(out, "perf_disc50_half_speed")
     if a and b:
         sa, sb = a["sigma_t_Pa"][0], b["sigma_t_Pa"][0]
-        ch = (sa - sb) / sb
+        ch = (sb - sa) / sa  # as above: (v/2 - v) / v
         w(f"Paper size (50 mm, {a['specimens'][0]['n_particles']} grains): v = 0.05 m/s: sigma_t = {sa * 1e-6:.3f} MPa "
           f"({a['steps']} steps); v = 0.025 m/s: {sb * 1e-6:.3f} MPa ({b['steps']} steps). Change {pct(ch)} "
           f"(target |change| < 3 %: {'met' if abs(ch) < 0.03 else 'MISSED'}). Platen force imbalance "
