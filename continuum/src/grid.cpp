@@ -136,9 +136,17 @@ Grid make_ring_grid(const RingGridSpec& s) {
   require_count("grid.n_radial", s.n_radial, 1);
   require_positive("grid.grading", s.grading);
   const bool circle = s.hole_shape == HoleShape::circle;
+  const bool ellipse = s.hole_shape == HoleShape::ellipse;
   if (circle) {
     require_positive("hole.radius", s.hole_radius);
     require_count("grid.n_around", s.n_around, 8);
+  } else if (ellipse) {
+    require_positive("hole.half_width", s.hole_half_width);
+    require_positive("hole.half_height", s.hole_half_height);
+    require_count("grid.n_around", s.n_around, 8);
+    require_finite("hole.shear", s.hole_shear);
+    require_positive("hole.half_width x hole.half_height - hole.shear^2",
+                     s.hole_half_width * s.hole_half_height - s.hole_shear * s.hole_shear);
   } else {
     require_positive("hole.half_width", s.hole_half_width);
     require_positive("hole.half_height", s.hole_half_height);
@@ -152,6 +160,9 @@ Grid make_ring_grid(const RingGridSpec& s) {
   const double hy = circle ? s.hole_radius : s.hole_half_height;
   const std::string hx_name = circle ? "hole.radius" : "hole.half_width";
   const std::string hy_name = circle ? "hole.radius" : "hole.half_height";
+  // Extent of the hole along x and y from its centre (the ellipse's bounding box).
+  const double ext_x = ellipse ? std::hypot(hx, s.hole_shear) : hx;
+  const double ext_y = ellipse ? std::hypot(hy, s.hole_shear) : hy;
   if (s.outer_shape == OuterShape::box) {
     require_finite("grid.x_min", s.x_min);
     require_finite("grid.x_max", s.x_max);
@@ -159,17 +170,17 @@ Grid make_ring_grid(const RingGridSpec& s) {
     require_finite("grid.y_max", s.y_max);
     require_positive("grid.x_max - grid.x_min", s.x_max - s.x_min);
     require_positive("grid.y_max - grid.y_min", s.y_max - s.y_min);
-    if (s.center_x + hx >= s.x_max)
-      throw_outside(hx_name, hx, "x", s.center_x + hx, s.x_max);
-    if (s.center_x - hx <= s.x_min)
-      throw_outside(hx_name, hx, "x", s.center_x - hx, s.x_min);
-    if (s.center_y + hy >= s.y_max)
-      throw_outside(hy_name, hy, "y", s.center_y + hy, s.y_max);
-    if (s.center_y - hy <= s.y_min)
-      throw_outside(hy_name, hy, "y", s.center_y - hy, s.y_min);
+    if (s.center_x + ext_x >= s.x_max)
+      throw_outside(hx_name, hx, "x", s.center_x + ext_x, s.x_max);
+    if (s.center_x - ext_x <= s.x_min)
+      throw_outside(hx_name, hx, "x", s.center_x - ext_x, s.x_min);
+    if (s.center_y + ext_y >= s.y_max)
+      throw_outside(hy_name, hy, "y", s.center_y + ext_y, s.y_max);
+    if (s.center_y - ext_y <= s.y_min)
+      throw_outside(hy_name, hy, "y", s.center_y - ext_y, s.y_min);
   } else {
     require_positive("grid.outer_radius", s.outer_radius);
-    const double reach = std::hypot(hx, circle ? 0.0 : hy);
+    const double reach = circle ? hx : ellipse ? std::max(ext_x, ext_y) : std::hypot(hx, hy);
     if (reach >= s.outer_radius) {
       throw_outside(hx_name, hx, "r", reach, s.outer_radius);
     }
@@ -177,16 +188,18 @@ Grid make_ring_grid(const RingGridSpec& s) {
 
   const int n = s.n_around;
   int nx = 0, ny = 0;
-  if (!circle) {
+  if (!circle && !ellipse) {
     const double lx = 2.0 * hx, ly = 2.0 * hy;
     nx = std::clamp(static_cast<int>(std::lround(n * lx / (2.0 * (lx + ly)))), 1, n / 2 - 1);
     ny = n / 2 - nx;
   }
   std::vector<Point> inner(n), outer(n);
   for (int k = 0; k < n; ++k) {
-    if (circle) {
+    if (circle || ellipse) {
       const double phi = 2.0 * std::numbers::pi * k / n;
-      inner[k] = {s.center_x + hx * std::cos(phi), s.center_y + hx * std::sin(phi)};
+      const double sh = ellipse ? s.hole_shear : 0.0;
+      inner[k] = {s.center_x + hx * std::cos(phi) + sh * std::sin(phi),
+                  s.center_y + sh * std::cos(phi) + hy * std::sin(phi)};
     } else {
       inner[k] = rectangle_point(k, nx, ny, s.center_x, s.center_y, hx, hy);
     }
@@ -195,7 +208,7 @@ Grid make_ring_grid(const RingGridSpec& s) {
     const double ux = dx / len, uy = dy / len;
     if (s.outer_shape == OuterShape::circle) {
       outer[k] = {s.center_x + s.outer_radius * ux, s.center_y + s.outer_radius * uy};
-    } else if (circle) {
+    } else if (circle || ellipse) {
       const double t = ray_to_box(s.center_x, s.center_y, ux, uy, s);
       outer[k] = {s.center_x + t * ux, s.center_y + t * uy};
     } else {

@@ -8,6 +8,7 @@
 #include "stratum/continuum/parameter_check.hpp"
 
 #include <cmath>
+#include <numbers>
 #include <set>
 #include <string>
 
@@ -64,6 +65,32 @@ TEST_CASE("ring grid around a circle: wall nodes on the circle, grading, normals
     const double nx = g.y[e[1]] - g.y[e[0]], ny = -(g.x[e[1]] - g.x[e[0]]);
     CHECK(mx * nx + my * ny < 0.0);
   }
+}
+
+TEST_CASE("ring grid around an ellipse: wall nodes are the stretched circle's") {
+  // The ring DEM region of the tunnel scenario: the grid is built on the interface nodes after
+  // the in-situ stress strained the circle into an ellipse (semi-axes differ by ~1e-3).
+  RingGridSpec s;
+  s.hole_shape = HoleShape::ellipse;
+  s.center_x = 0.5;
+  s.hole_half_width = 2.0;
+  s.hole_half_height = 1.5;
+  s.x_min = s.y_min = -10;
+  s.x_max = s.y_max = 10;
+  s.n_around = 48;
+  s.n_radial = 8;
+  s.grading = 4.0;
+  const Grid g = make_ring_grid(s);
+  CHECK(g.n_zones() == 48 * 8);
+  for (std::size_t k = 0; k < g.inner_nodes.size(); ++k) {
+    const int n = g.inner_nodes[k];
+    const double phi = 2.0 * std::numbers::pi * static_cast<double>(k) / 48.0;
+    CHECK(g.x[n] == doctest::Approx(0.5 + 2.0 * std::cos(phi)));
+    CHECK(g.y[n] == doctest::Approx(1.5 * std::sin(phi)));
+  }
+  CHECK_NOTHROW(check_grid_geometry(g));
+  s.hole_half_height = 12.0; // reaches past the box
+  CHECK(error_of([&] { make_ring_grid(s); }).find("hole.half_height") != std::string::npos);
 }
 
 TEST_CASE("ring grid around a rectangle: the hole corners are nodes") {

@@ -49,7 +49,10 @@ struct BlockGridSpec {
 };
 Grid make_block_grid(const BlockGridSpec& spec);
 
-enum class HoleShape { circle, rectangle };
+/// ellipse: the image of the circle hole under the stretch diag(half_width, half_height), for
+/// building the grid on a circular DEM region after the in-situ stress strained it (issue 6 ring
+/// region: the interface nodes end on an ellipse).
+enum class HoleShape { circle, rectangle, ellipse };
 enum class OuterShape { box, circle };
 
 /// O-grid around a hole: n_around zones around the hole, n_radial zones from the hole to the outer
@@ -62,16 +65,19 @@ struct RingGridSpec {
   double center_x = 0.0;         ///< hole centre x [m]
   double center_y = 0.0;         ///< hole centre y [m]
   double hole_radius = 1.0;      ///< circle radius [m]
-  double hole_half_width = 1.0;  ///< rectangle half-width along x [m]
-  double hole_half_height = 1.0; ///< rectangle half-height along y [m]
+  double hole_half_width = 1.0;  ///< rectangle or ellipse half-width along x [m]
+  double hole_half_height = 1.0; ///< rectangle or ellipse half-height along y [m]
+  double hole_shear = 0.0;       ///< ellipse: off-diagonal of the symmetric stretch [m]
   OuterShape outer_shape = OuterShape::box;
   double x_min = -5, x_max = 5, y_min = -5, y_max = 5; ///< outer box [m]
   double outer_radius = 5.0; ///< outer circle radius (about the hole centre) [m]
-  int n_around = 72;         ///< zones around the hole (circle: multiple of 4; rectangle: even)
-  int n_radial = 20;         ///< zones from the hole to the outer boundary
-  double grading = 1.0;      ///< outer/inner radial zone size ratio, >= 1
+  int n_around = 72;    ///< zones around the hole (circle, ellipse: multiple of 4; rectangle: even)
+  int n_radial = 20;    ///< zones from the hole to the outer boundary
+  double grading = 1.0; ///< outer/inner radial zone size ratio, >= 1
 };
-/// Circle: the hole nodes sit at polar angles 2 pi i / n_around from +x. Rectangle: n_around is
+/// Circle: the hole nodes sit at polar angles 2 pi i / n_around from +x; ellipse: at
+/// S (cos phi_i, sin phi_i) about the centre, S = [[half_width, shear], [shear, half_height]],
+/// the same phi_i (S must keep the nodes counter-clockwise: det S > 0). Rectangle: n_around is
 /// split over the four sides in proportion to their lengths (corners are nodes), and the outer box
 /// is parametrised the same way, so every zone line runs corner to corner.
 Grid make_ring_grid(const RingGridSpec& spec);
