@@ -3,15 +3,18 @@
 //   stratum run cases/tunnel/theta45_lambda1.toml --out out/tunnel_theta45_lambda1
 //
 // Bonded particles (flat-joint matrix, smooth-joint layers at spacing L and angle θ from
-// horizontal, or homogeneous) in a square DEM region at the centre of a TI elastic grid (Table 6,
-// layers at the same θ), coupled through wall segments on the grid's inner boundary
-// (coupling/coupled_system.hpp). Stages (spec §5.1):
-//  1. genesis of the DEM region in a rectangular vessel (box packing);
+// horizontal, or homogeneous) in a square DEM region (dem.region_shape = "square", default) or a
+// disc ("ring", tunnel_region.hpp: the tunnel core is excavated from it, so the rock left is an
+// annulus) at the centre of a TI elastic grid (Table 6, layers at the same θ), coupled through
+// wall segments on the grid's inner boundary (coupling/coupled_system.hpp). Stages (spec §5.1):
+//  1. genesis of the DEM region in a rectangular vessel (box packing), or for the ring in a
+//     circular vessel (pack_specimen);
 //  2. in-situ stress by the interface segments acting as a servo-controlled box (BoxServo, targets
-//     ramped together, spec §5.2); bonds installed once the stress is reached (stress.bonding =
+//     ramped together, spec §5.2), or for the ring as an affinely stretched circle (RingServo);
+//     bonds installed once the stress is reached (stress.bonding =
 //     "in_situ", default) or on the packing before loading ("seating"); cracks of this stage are
 //     counted, by type and near the walls (must be ~0; see the measurements at `bond_in_situ`);
-//  3. the grid built on the post-installation box (spec §5.3, §4.5 item 5), initialised with the
+//  3. the grid built on the post-installation box or ellipse (spec §5.3, §4.5 item 5), with the
 //     in-situ stress, outer boundary fixed; particles calmed once; coupled equilibrium;
 //  4. excavation of a circular tunnel: the core particles' contacts are removed and the core
 //     particles become inert (radius 1 um, velocity held at zero: the DEM store has no deletion);
@@ -43,6 +46,7 @@
 #include "rock_library.hpp"
 #include "scenario.hpp"
 #include "tunnel_checkpoint.hpp"
+#include "tunnel_region.hpp"
 #include "vtk_output.hpp"
 
 #include "stratum/continuum/continuum_model.hpp"
@@ -77,6 +81,7 @@ struct TunnelInputs {
   RockDefinition rock;
   dem::GenesisParameters genesis;
   std::string packing = "box"; ///< "box" (make_box_packing) or "genesis" (pack_specimen)
+  bool ring = false;           ///< dem.region_shape = "ring" (tunnel_region.hpp)
   bool layered = true;
   bool scale_joint_stiffness = true;
   double layer_angle = 45.0 / kDeg; ///< θ from horizontal [rad]
@@ -109,6 +114,11 @@ TunnelInputs read_inputs(Case& c) {
   g.shape = dem::VesselShape::rectangle;
   const double region = c.quantity("dem.region_size", Dim::length, 10.0, Range::positive());
   g.width = g.height = region;
+  in.ring = c.string("dem.region_shape", "square", {"square", "ring"}) == "ring";
+  if (in.ring) { // a disc of diameter dem.region_size, packed in a circular vessel
+    g.shape = dem::VesselShape::circle;
+    g.diameter = region;
+  }
   g.center_x = g.center_y = 0.0;
   g.min_radius = c.quantity("dem.min_radius", Dim::length, 0.029, Range::positive());
   g.radius_ratio =
@@ -119,7 +129,10 @@ TunnelInputs read_inputs(Case& c) {
   g.locked_in_stress = c.quantity("dem.locked_in_stress", Dim::stress, 0.1e6, Range::positive());
   g.seed = static_cast<std::uint64_t>(c.integer("dem.seed", 1, 1, 1'000'000'000));
   g.density = in.rock.density;
-  in.packing = c.string("dem.packing", "box", {"box", "genesis"});
+  in.packing = c.string("dem.packing", in.ring ? "genesis" : "box", {"box", "genesis"});
+  if (in.ring && in.packing == "box")
+    c.fail("dem.packing", "the box packing is square; the ring region is packed in a circular "
+                          "vessel (\"genesis\", its default)");
   g.effective_modulus = in.rock.particle_contact.effective_modulus;
   in.layered = c.boolean("layers.enabled", true);
   in.layer_angle = c.quantity("layers.angle", Dim::angle, 45.0 / kDeg,
@@ -163,15 +176,20 @@ TunnelInputs read_inputs(Case& c) {
     c.fail("dem", e.what());
   }
   check_particle_count(c, g, "dem.region_size");
-  // Bad input of issue 6: a tunnel larger than the DEM region, a DEM region outside the grid.
+  // Bad input of issue 6: a tunnel larger than the DEM region (for the ring: a ring radius not
+  // larger than the tunnel's, with room for the damaged zone), a DEM region outside the grid.
   if (!(in.tunnel_diameter < 0.8 * region))
-    c.fail("tunnel.diameter", "the tunnel must fit in the DEM region with room for the damaged "
-                              "zone (diameter < 0.8 x dem.region_size = " +
-                                  std::to_string(0.8 * region) + " m)");
+    c.fail("tunnel.diameter",
+           std::string(in.ring ? "the ring's outer diameter (dem.region_size) must exceed the "
+                                 "tunnel's with room for the damaged zone"
+                               : "the tunnel must fit in the DEM region with room for the "
+                                 "damaged zone") +
+               " (diameter < 0.8 x dem.region_size = " + std::to_string(0.8 * region) + " m)");
   if (!(in.grid_size > 1.2 * region))
-    c.fail("grid.size", "the grid must surround the DEM region (grid.size > 1.2 x "
-                        "dem.region_size = " +
-                            std::to_string(1.2 * region) + " m)");
+    c.fail("grid.size",
+           std::string("the grid must surround the DEM region") +
+               (in.ring ? " (the ring's outer circle)" : "") +
+               " (grid.size > 1.2 x dem.region_size = " + std::to_string(1.2 * region) + " m)");
   if (!(in.segment_length <= 0.25 * region))
     c.fail("grid.segment_length", "at least 4 interface segments per side are needed");
   // Inadmissible elastic constants are rejected by check_admissible when the grid is built; do it
@@ -226,7 +244,7 @@ int run(Case& c, const RunOptions& options) {
   if (ck.resumed()) {
     pk = ck.packing(in.genesis);
   } else if (in.packing == "genesis") {
-    pk = dem::pack_specimen(in.genesis);
+    pk = dem::pack_specimen(in.genesis); // a circular vessel for the ring (read_inputs)
   } else {
     // Box packing of the DEM core (box_packing.hpp): radius expansion in a square box of
     // frictionless walls, the locked-in stress installed by radius scaling. The count gives the
@@ -264,7 +282,7 @@ int run(Case& c, const RunOptions& options) {
     pk.report.wall_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
-  const double region = pk.parameters.width;
+  const double region = in.ring ? pk.parameters.diameter : pk.parameters.width;
   dem::RockSpecimenParameters rp;
   rp.particle_contact = in.rock.particle_contact;
   rp.flat_joint = in.rock.flat_joint;
@@ -345,6 +363,13 @@ int run(Case& c, const RunOptions& options) {
   rs.x_min = rs.y_min = -0.5 * in.grid_size;
   rs.x_max = rs.y_max = 0.5 * in.grid_size;
   rs.n_around = 4 * n_side;
+  const RingNodes rn = ring_nodes(0.5 * region, in.segment_length);
+  if (in.ring) { // the polygon tangent to the vessel circle (tunnel_region.hpp)
+    rs.hole_shape = continuum::HoleShape::circle;
+    rs.center_x = pk.parameters.center_x, rs.center_y = pk.parameters.center_y;
+    rs.hole_radius = rn.radius;
+    rs.n_around = rn.n_around;
+  }
   rs.n_radial = static_cast<int>(in.grid_radial_zones);
   rs.grading = in.grid_grading;
   std::vector<coupling::Vec2> nodes;
@@ -356,13 +381,27 @@ int run(Case& c, const RunOptions& options) {
   // Frictionless during the stress installation (servo walls, like the platens of spec dem.md
   // §2.3: friction would lock a shear imbalance into the box); the rock's friction from the switch
   // on, so the interface transfers shear (spec §4.3: the ball-ball contact model for ball-wall).
+  // The ring's segments keep the rock's friction: for σx != σy a circle must carry the shear part
+  // (σx - σy) sin φ cos φ of the in-situ traction, at most |σx - σy| / (σx + σy) = 1/3 of the
+  // normal traction for λ = 0.5 or 2, below the friction 0.5 (ring_servo.hpp; measured in
+  // tests/coupling/test_ring_servo.cpp: frictionless segments concentrate the load along σ_max).
   dem::LinearModel servo_contact = in.rock.particle_contact;
-  servo_contact.friction = 0.0;
+  if (!in.ring)
+    servo_contact.friction = 0.0;
   const std::vector<std::size_t> walls =
       coupling::DemWallView::add_interface_walls(sim, nodes, servo_contact);
-  coupling::BoxServoSettings ss;
-  ss.max_velocity = in.max_wall_velocity;
-  coupling::BoxServo servo(sim, walls, nodes, ex0, ey0, ex1, ey1, ss);
+  TunnelServo servo = [&] {
+    if (in.ring) {
+      coupling::RingServoSettings ss;
+      ss.max_velocity = in.max_wall_velocity;
+      return TunnelServo(std::make_unique<coupling::RingServo>(sim, walls, nodes, rs.center_x,
+                                                               rs.center_y, rn.radius, ss));
+    }
+    coupling::BoxServoSettings ss;
+    ss.max_velocity = in.max_wall_velocity;
+    return TunnelServo(
+        std::make_unique<coupling::BoxServo>(sim, walls, nodes, ex0, ey0, ex1, ey1, ss));
+  }();
 
   // VTK series (issue 7): one .pvd per kind beside vtk/. Particle displacement is measured from
   // the post-genesis positions until the excavation, from the pre-excavation positions after it
@@ -422,7 +461,7 @@ int run(Case& c, const RunOptions& options) {
     dem::install_smooth_joints(sim, rp.joint_sets, rp.installation.gap_ratio, ic);
     dem::use_rock_new_pair_policy(sim);
   }
-  ck.attach(sim, log, servo);
+  ck.attach(sim, log, TunnelCheckpoint::Servo{servo.box(), servo.ring()});
   ck.track("installation/steps", install_steps);
   ck.track("bonds/n_flat_joints", rep.n_flat_joints);
   ck.track("bonds/n_bonded", rep.n_bonded);
@@ -443,18 +482,14 @@ int run(Case& c, const RunOptions& options) {
       return report_interrupted(options);
     const double f = std::min(1.0, static_cast<double>(install_steps + 1) /
                                        static_cast<double>(in.install_ramp_steps));
-    servo.settings().sigma_x = f * in.sigma_x;
-    servo.settings().sigma_y = f * in.sigma_y;
+    servo.set_targets(f * in.sigma_x, f * in.sigma_y);
     servo.update();
     sim.step();
     if (!options.quiet && install_steps % 5000 == 0) {
       char buf[200];
-      std::snprintf(buf, sizeof buf,
-                    "stress installation: step %llu, side stresses %.3g %.3g %.3g %.3g MPa, "
-                    "ratio %.2e, cracks %zu",
-                    static_cast<unsigned long long>(install_steps), servo.side_stress(0) * 1e-6,
-                    servo.side_stress(1) * 1e-6, servo.side_stress(2) * 1e-6,
-                    servo.side_stress(3) * 1e-6, sim.unbalanced_force_ratio(), log.n_events());
+      std::snprintf(buf, sizeof buf, "stress installation: step %llu, %s, ratio %.2e, cracks %zu",
+                    static_cast<unsigned long long>(install_steps), servo.status().c_str(),
+                    sim.unbalanced_force_ratio(), log.n_events());
       say(buf);
     }
     if (f == 1.0 && install_steps % 100 == 0 && servo.max_stress_error() < in.install_tolerance &&
@@ -497,10 +532,10 @@ int run(Case& c, const RunOptions& options) {
   std::array<std::int64_t, dem::n_crack_modes> install_by_type{};
   std::size_t install_near_walls = 0;
   {
-    const auto b = servo.box();
+    const std::vector<coupling::Vec2> b = servo.node_positions();
     for (const auto& e : log.events()) {
       ++install_by_type[static_cast<std::size_t>(e.mode)];
-      if (std::min({e.x - b[0], b[1] - e.x, e.y - b[2], b[3] - e.y}) < 2.0 * mean_d)
+      if (distance_to_polyline(b, e.x, e.y) < 2.0 * mean_d)
         ++install_near_walls;
     }
   }
@@ -515,15 +550,25 @@ int run(Case& c, const RunOptions& options) {
   if (ck.phase() < TunnelPhase::coupled_equilibrium)
     snapshot();
 
-  // 3. The grid on the post-installation box.
-  auto box = servo.box();
+  // 3. The grid on the post-installation box, or the ring's stretched circle (an ellipse through
+  // the segments' ends, ring_servo.hpp).
+  auto box = servo.hole();
   ck.track("grid/box", box);
-  rs.center_x = 0.5 * (box[0] + box[1]), rs.center_y = 0.5 * (box[2] + box[3]);
-  rs.hole_half_width = 0.5 * (box[1] - box[0]), rs.hole_half_height = 0.5 * (box[3] - box[2]);
+  if (in.ring) {
+    rs.hole_shape = continuum::HoleShape::ellipse;
+    rs.hole_half_width = box[0], rs.hole_half_height = box[1], rs.hole_shear = box[2];
+  } else {
+    rs.center_x = 0.5 * (box[0] + box[1]), rs.center_y = 0.5 * (box[2] + box[3]);
+    rs.hole_half_width = 0.5 * (box[1] - box[0]), rs.hole_half_height = 0.5 * (box[3] - box[2]);
+  }
   continuum::TransverselyIsotropicConstants mat =
       in.layered ? continuum::TransverselyIsotropicConstants::table6(in.layer_angle)
                  : continuum::TransverselyIsotropicConstants::isotropic(28.6e9, 0.31, 2600.0);
   continuum::ContinuumModel grid(continuum::make_ring_grid(rs), {mat});
+  // The interface where the grid was built (cracks near it are its artefacts, step 5).
+  std::vector<coupling::Vec2> interface0;
+  for (int n : grid.grid().inner_nodes)
+    interface0.push_back({grid.grid().x[n], grid.grid().y[n]});
   grid.set_mass_mode(continuum::MassMode::dynamic);
   // Tension positive in the grid; s_zz of plane strain from the isotropic estimate nu (sx + sy).
   grid.set_in_situ_stress(-in.sigma_x, -in.sigma_y,
@@ -566,6 +611,8 @@ int run(Case& c, const RunOptions& options) {
     }
   }
   std::size_t pre_cracks = log.n_events();
+  std::array<double, 3> interface_stress = interface_mean_stress(system);
+  ck.track("coupled/interface_stress", interface_stress);
   ck.track("coupled/cracks", pre_cracks);
   {
     char buf[200];
@@ -717,7 +764,7 @@ int run(Case& c, const RunOptions& options) {
     ++n_exc;
     const double dx = e.x, dy = e.y; // tunnel centre at the origin
     axx += dx * dx, ayy += dy * dy, axy += dx * dy;
-    const double dist_edge = std::min({e.x - box[0], box[1] - e.x, e.y - box[2], box[3] - e.y});
+    const double dist_edge = distance_to_polyline(interface0, e.x, e.y);
     if (dist_edge < margin) {
       ++n_near_interface;
       continue;
@@ -813,6 +860,7 @@ int run(Case& c, const RunOptions& options) {
       .field("n_core_particles", n_core)
       .field("mean_diameter_m", mean_d)
       .field("dem_region_m", region)
+      .field("region_shape", in.ring ? "ring" : "square")
       .field("grid_zones", grid.n_zones())
       .field("interface_segments", walls.size())
       .field("install_steps", install_steps)
@@ -829,6 +877,8 @@ int run(Case& c, const RunOptions& options) {
   j.end_object();
   j.field("coupled_equilibrium_cycles", eq.steps)
       .field("coupled_equilibrium_ratio", eq.ratio)
+      .field("coupled_interface_stress_Pa",
+             std::vector<double>(interface_stress.begin(), interface_stress.end()))
       .field("cracks_before_excavation", pre_cracks)
       .field("excavation_start_step", exc_step)
       .field("excavation_cycles", final_cycles)

@@ -196,6 +196,30 @@ coupling::BoxServoState load_servo(const std::string& p, const dem::StateArchive
   return s;
 }
 
+// The ring region's servo (ring_servo.hpp): "ring_reals", so a square's checkpoint (whose
+// "servo/reals" holds a BoxServoState) is refused by a ring run and the other way round.
+void save_ring_servo(const coupling::RingServoState& s, const std::string& p,
+                     dem::StateArchive& a) {
+  std::vector<double> r(s.stretch.begin(), s.stretch.end());
+  r.insert(r.end(), s.velocity.begin(), s.velocity.end());
+  r.insert(r.end(), s.stress.begin(), s.stress.end());
+  r.insert(r.end(), {s.sigma_x, s.sigma_y, s.gain, s.max_velocity, s.last_time});
+  a.put(p + "ring_reals", r);
+  a.put(p + "started", std::vector<std::uint8_t>{std::uint8_t(s.started ? 1 : 0)});
+}
+
+coupling::RingServoState load_ring_servo(const std::string& p, const dem::StateArchive& a) {
+  coupling::RingServoState s;
+  const auto& r = a.reals(p + "ring_reals", 14);
+  std::copy(r.begin(), r.begin() + 3, s.stretch.begin());
+  std::copy(r.begin() + 3, r.begin() + 6, s.velocity.begin());
+  std::copy(r.begin() + 6, r.begin() + 9, s.stress.begin());
+  s.sigma_x = r[9], s.sigma_y = r[10], s.gain = r[11], s.max_velocity = r[12];
+  s.last_time = r[13];
+  s.started = a.bytes(p + "started", 1)[0] != 0;
+  return s;
+}
+
 // ---- the packing ----
 
 void save_packing(const dem::Packing& pk, const std::string& p, dem::StateArchive& a) {
@@ -323,9 +347,10 @@ void TunnelCheckpoint::add_(Tracked t) {
   tracked_.push_back(std::move(t));
 }
 
-void TunnelCheckpoint::attach(dem::RockSimulation& sim, dem::CrackLog& log,
-                              coupling::BoxServo& servo) {
-  sim_ = &sim, log_ = &log, servo_ = &servo;
+void TunnelCheckpoint::attach(dem::RockSimulation& sim, dem::CrackLog& log, Servo servo) {
+  if ((servo.box == nullptr) == (servo.ring == nullptr))
+    throw std::logic_error("TunnelCheckpoint::attach: exactly one servo");
+  sim_ = &sim, log_ = &log, servo_ = servo;
   if (!loaded_)
     return;
   restoring_("DEM state", [&] {
@@ -347,7 +372,12 @@ void TunnelCheckpoint::attach(dem::RockSimulation& sim, dem::CrackLog& log,
     sim.load_state(st);
   });
   restoring_("crack log", [&] { dem::load_crack_log(log, "cracks/", *loaded_); });
-  restoring_("servo", [&] { servo.restore(load_servo("servo/", *loaded_)); });
+  restoring_("servo", [&] {
+    if (servo.box)
+      servo.box->restore(load_servo("servo/", *loaded_));
+    else
+      servo.ring->restore(load_ring_servo("servo/", *loaded_));
+  });
 }
 
 void TunnelCheckpoint::attach_grid(continuum::ContinuumModel& grid) {
@@ -396,7 +426,10 @@ void TunnelCheckpoint::write_() {
   dem::save_crack_log(*log_, "cracks/", a);
   if (packing_)
     save_packing(*packing_, "packing/", a);
-  save_servo(servo_->state(), "servo/", a);
+  if (servo_.box)
+    save_servo(servo_.box->state(), "servo/", a);
+  else
+    save_ring_servo(servo_.ring->state(), "servo/", a);
   if (grid_)
     save_grid(grid_->state(), "grid/", a);
   if (system_)

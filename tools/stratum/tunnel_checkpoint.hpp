@@ -10,7 +10,7 @@
 //   packing/   the packing the run started from (the genesis is not run again: the restarted run
 //              builds its simulation from it, exactly as the straight run did, and then loads
 //              state/);
-//   servo/     the BoxServo (coupling_state.hpp);
+//   servo/     the BoxServo (coupling_state.hpp) or, for the ring region, the RingServo;
 //   grid/      from the coupled stages on: the grid (stratum/continuum/grid_state.hpp);
 //   coupling/  from the coupled stages on: the coupled system (coupling_state.hpp);
 //   tunnel/    the scenario's stage ("phase") and every loop counter, window and record the later
@@ -32,6 +32,7 @@
 #include "stratum/continuum/continuum_model.hpp"
 #include "stratum/coupling/box_servo.hpp"
 #include "stratum/coupling/coupled_system.hpp"
+#include "stratum/coupling/ring_servo.hpp"
 #include "stratum/dem/bond_installation.hpp"
 #include "stratum/dem/crack_log.hpp"
 #include "stratum/dem/genesis.hpp"
@@ -137,9 +138,16 @@ public:
     add_(std::move(t));
   }
 
+  /// The in-situ stress servo of the region: the square's BoxServo or the ring's RingServo (one
+  /// of the two). Their states are stored under different names, so a checkpoint of one shape
+  /// does not load into the other.
+  struct Servo {
+    coupling::BoxServo* box = nullptr;
+    coupling::RingServo* ring = nullptr;
+  };
   /// The simulation, its crack log and the servo (built exactly as the straight run built them);
   /// a resumed run loads their states here.
-  void attach(dem::RockSimulation& sim, dem::CrackLog& log, coupling::BoxServo& servo);
+  void attach(dem::RockSimulation& sim, dem::CrackLog& log, Servo servo);
   /// The grid (built on the box of the straight run); loads its state when the checkpoint has one.
   void attach_grid(continuum::ContinuumModel& grid);
   /// The coupled system's state when the checkpoint has one (construct the CoupledSystem with it).
@@ -177,7 +185,7 @@ private:
   const dem::Packing* packing_ = nullptr;
   dem::RockSimulation* sim_ = nullptr;
   dem::CrackLog* log_ = nullptr;
-  coupling::BoxServo* servo_ = nullptr;
+  Servo servo_;
   continuum::ContinuumModel* grid_ = nullptr;
   coupling::CoupledSystem* system_ = nullptr;
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
