@@ -46,6 +46,7 @@
 #include "rock_library.hpp"
 #include "scenario.hpp"
 #include "tunnel_checkpoint.hpp"
+#include "tunnel_damage_axis.hpp"
 #include "tunnel_region.hpp"
 #include "vtk_output.hpp"
 
@@ -754,7 +755,7 @@ int run(Case& c, const RunOptions& options) {
   const int n_sectors = 36;
   std::vector<double> depth(n_sectors, 0.0);
   std::array<std::int64_t, dem::n_crack_modes> n_by_type{};
-  double mxx = 0, myy = 0, mxy = 0, axx = 0, ayy = 0, axy = 0;
+  std::vector<std::array<double, 2>> zone_points, all_points; // about the tunnel centre
   std::size_t n_exc = 0, n_near_interface = 0;
   const double margin = 3.0 * mean_d;
   for (const auto& e : log.events()) {
@@ -763,13 +764,13 @@ int run(Case& c, const RunOptions& options) {
       continue;
     ++n_exc;
     const double dx = e.x, dy = e.y; // tunnel centre at the origin
-    axx += dx * dx, ayy += dy * dy, axy += dx * dy;
+    all_points.push_back({dx, dy});
     const double dist_edge = distance_to_polyline(interface0, e.x, e.y);
     if (dist_edge < margin) {
       ++n_near_interface;
       continue;
     }
-    mxx += dx * dx, myy += dy * dy, mxy += dx * dy;
+    zone_points.push_back({dx, dy});
     double ang = std::atan2(dy, dx) * kDeg;
     if (ang < 0)
       ang += 360.0;
@@ -786,14 +787,11 @@ int run(Case& c, const RunOptions& options) {
   // study (docs/tunnel_validation.md): the centroid variant and a direction-only variant (unit
   // vectors, no r^2 leverage of far cracks) agree with this one within ~5 deg where the cracks
   // form a zone (100-200 cracks, lambda != 1); none of them recovers an axis from the 10-50
-  // scattered cracks of the layered lambda = 1 cases.
-  auto principal_axis = [](double xx, double yy, double xy) {
-    double d = 0.5 * std::atan2(2.0 * xy, xx - yy) * kDeg;
-    return d < 0 ? d + 180.0 : d;
-  };
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  const double orientation = n_exc - n_near_interface >= 3 ? principal_axis(mxx, myy, mxy) : nan;
-  const double orientation_all = n_exc >= 3 ? principal_axis(axx, ayy, axy) : nan;
+  // scattered cracks of the layered lambda = 1 cases. The spread (tunnel_damage_axis.hpp,
+  // bootstrap) says how well the crack set defines the axis.
+  const double orientation = principal_axis_deg(zone_points);
+  const double orientation_spread = axis_spread_deg(zone_points);
+  const double orientation_all = principal_axis_deg(all_points);
   // Tunnel-wall displacement: mean inward radial displacement of the particles within one mean
   // diameter of the wall.
   double ur_sum = 0.0, ur_max = 0.0;
@@ -891,6 +889,10 @@ int run(Case& c, const RunOptions& options) {
     j.field("damage_orientation_deg", orientation);
   else
     j.key("damage_orientation_deg").null(); // fewer than 3 cracks: no principal axis
+  if (std::isfinite(orientation_spread))
+    j.field("damage_orientation_spread_deg", orientation_spread);
+  else
+    j.key("damage_orientation_spread_deg").null();
   if (std::isfinite(orientation_all))
     j.field("damage_orientation_all_deg", orientation_all);
   else
