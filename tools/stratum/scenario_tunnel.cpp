@@ -294,6 +294,10 @@ int run(Case& c, const RunOptions& options) {
   // that rock-mass compliance with k_n s / L (default on). Without it the 0.6 m layers are ~120x
   // stiffer relative to the matrix, each SJ contact of a 20 cm disk is ~25x a flat joint, the SJs
   // set the timestep and break in hundreds under isotropic in-situ stress (measured, issue 6).
+  // Measured again at 5.8 cm with bonding at the in-situ stress (docs/tunnel_validation.md §5):
+  // unscaled, 27-30 % of the joints break during the installation (their breaking opening
+  // σ_c / k_n = 0.83 µm does not scale with the grain), although the λ = 1 damage then lies
+  // normal to the layers for θ = 0, 45 and 90°.
   double joint_stiffness_factor = 1.0;
   if (in.layered && in.scale_joint_stiffness) {
     joint_stiffness_factor = in.rock.joint_spacing / in.layer_spacing;
