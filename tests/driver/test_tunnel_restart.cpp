@@ -49,14 +49,23 @@ const std::string kCase =
     "[solve]\ncrack_window = 1000\nequilibrium_max_steps = 6000\nfinal_max_steps = 8000\n"
     "[output]\ninterval = 1000\ncheckpoint_interval = \"20 ms\"\n";
 
+// The same scene as a ring (dem.region_shape = "ring", tunnel_region.hpp): the ring servo's state
+// and the stretched circle the grid is built on must survive a restart too.
+const std::string kRingCase = [] {
+  std::string t = kCase;
+  t.insert(t.find("porosity_tolerance"), "region_shape = \"ring\"\n");
+  return t;
+}();
+
 struct Options {
   std::int64_t stop_at_step = -1;
   bool restart = false;
   bool allow_other_version = false;
+  const std::string* text = &kCase;
 };
 
 int run_tunnel(const fs::path& out, const Options& opt) {
-  Case c = Case::from_string(kCase, "tiny_tunnel.toml");
+  Case c = Case::from_string(*opt.text, "tiny_tunnel.toml");
   const Scenario& s = scenario_for(c);
   RunOptions o;
   o.case_file = "tiny_tunnel.toml";
@@ -252,6 +261,45 @@ TEST_CASE("tunnel restart: stopped in any stage and restarted, the outputs equal
                 wall_straight);
   }
   CHECK(run_stratum("run --help").output.find("--allow-other-version") != std::string::npos);
+}
+
+TEST_CASE("tunnel restart: the ring region, stopped in any stage and restarted, equals the "
+          "straight run") {
+  const auto dir = scratch_dir("tunnel_restart_ring");
+  Options straight;
+  straight.text = &kRingCase;
+  REQUIRE(run_tunnel(dir / "straight", straight) == 0);
+  const std::string s = read_text(dir / "straight" / "summary.json");
+  REQUIRE(s.find("\"region_shape\": \"ring\"") != std::string::npos);
+  const auto hold = static_cast<std::int64_t>(json_number(s, "bond_hold_steps"));
+  const auto install = static_cast<std::int64_t>(json_number(s, "install_steps")) - hold;
+  const auto coupled = static_cast<std::int64_t>(json_number(s, "coupled_equilibrium_cycles"));
+  const auto excavation = static_cast<std::int64_t>(json_number(s, "excavation_cycles"));
+  REQUIRE(install > 200);
+  REQUIRE(hold > 200);
+  REQUIRE(coupled > 200);
+  REQUIRE(excavation > 2000);
+  const struct {
+    const char* phase;
+    std::int64_t step;
+  } stops[] = {{"installation", install / 2},
+               {"bond_hold", install + hold / 2},
+               {"coupled_equilibrium", install + hold + coupled / 2},
+               {"excavation", install + hold + coupled + excavation / 2}};
+  for (const auto& stop : stops) {
+    const fs::path out = dir / stop.phase;
+    Options o = straight;
+    o.stop_at_step = stop.step;
+    REQUIRE(run_tunnel(out, o) == 130);
+    const Checkpoint c = Checkpoint::load(out / "tunnel" / "checkpoint.h5");
+    CHECK(c.attribute("phase") == stop.phase);
+    // The ring servo's state, not the box servo's (a square run's checkpoint has no ring_reals).
+    CHECK(c.doubles("servo/ring_reals").size() == 14);
+    o.stop_at_step = -1, o.restart = true;
+    REQUIRE(run_tunnel(out, o) == 0);
+    const std::string diff = differences(dir / "straight", out);
+    CHECK_MESSAGE(diff.empty(), std::string(stop.phase) << ": " << diff);
+  }
 }
 
 TEST_CASE("tunnel restart: stratum run interrupted by SIGINT checkpoints, exits with the resume "
