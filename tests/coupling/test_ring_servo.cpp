@@ -18,6 +18,7 @@
 #include "stratum/continuum/grid.hpp"
 #include "stratum/coupling/coupled_system.hpp"
 #include "stratum/coupling/dem_wall_view.hpp"
+#include "stratum/coupling/interface_stress.hpp"
 #include "stratum/coupling/ring_servo.hpp"
 #include "stratum/dem/genesis.hpp"
 #include "stratum/dem/simulation.hpp"
@@ -126,24 +127,7 @@ std::array<std::array<double, 3>, 2> couple(Disc& d, const coupling::RingServo& 
   // Throws if the segments' ends are not on the grid's hole nodes.
   coupling::CoupledSystem system(d.dem, grid, d.walls);
   const auto eq = system.solve(1e-4, 40000, 500);
-  // Love's formula over the segment contacts the coupler transferred (contact points and forces
-  // on the walls; the walls' own force sums are the DEM's, not refreshed by the coupled cycle).
-  std::array<double, 3> mc{0, 0, 0};
-  for (std::size_t k = 0; k < system.walls().n_segments(); ++k)
-    for (const auto& c : system.walls().segment_contacts(k)) {
-      mc[0] += c.force.x * c.point.x, mc[1] += c.force.y * c.point.y;
-      mc[2] += 0.5 * (c.force.x * c.point.y + c.force.y * c.point.x);
-    }
-  // The polygon's area (the nodes where the grid holds them now).
-  double area = 0.0;
-  const std::size_t n = system.nodes().n_interface_nodes();
-  for (std::size_t k = 0; k < n; ++k) {
-    const coupling::Vec2 a = system.nodes().node_position(k);
-    const coupling::Vec2 b = system.nodes().node_position((k + 1) % n);
-    area += 0.5 * (a.x * b.y - b.x * a.y);
-  }
-  for (double& v : mc)
-    v /= area;
+  const std::array<double, 3> mc = coupling::interface_mean_stress(system);
   std::cout << "  coupled, " << eq.steps << " cycles: mean stress " << mc[0] << " " << mc[1] << " "
             << mc[2] << " Pa, ratio " << system.combined_ratio() << "\n";
   CHECK(eq.converged);

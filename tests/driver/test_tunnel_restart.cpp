@@ -20,6 +20,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <array>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -158,6 +159,29 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+/// One stop step in the middle of each tunnel stage of the straight run's summary.json: DEM steps
+/// per stage (every coupled cycle is one DEM step; the box packing runs in its own simulation, so
+/// the tunnel's DEM steps start at 0). The stops sit in the middle of each stage, far from its
+/// ends, so the off-by-one of a loop that breaks does not matter.
+struct StageStop {
+  const char* phase;
+  std::int64_t step;
+};
+std::array<StageStop, 4> stage_stops(const std::string& s) {
+  const auto hold = static_cast<std::int64_t>(json_number(s, "bond_hold_steps"));
+  const auto install = static_cast<std::int64_t>(json_number(s, "install_steps")) - hold;
+  const auto coupled = static_cast<std::int64_t>(json_number(s, "coupled_equilibrium_cycles"));
+  const auto excavation = static_cast<std::int64_t>(json_number(s, "excavation_cycles"));
+  REQUIRE(install > 200);
+  REQUIRE(hold > 200);
+  REQUIRE(coupled > 200);
+  REQUIRE(excavation > 2000);
+  return {{{"installation", install / 2},
+           {"bond_hold", install + hold / 2},
+           {"coupled_equilibrium", install + hold + coupled / 2},
+           {"excavation", install + hold + coupled + excavation / 2}}};
+}
+
 } // namespace
 
 TEST_CASE("tunnel restart: stopped in any stage and restarted, the outputs equal the straight "
@@ -168,25 +192,9 @@ TEST_CASE("tunnel restart: stopped in any stage and restarted, the outputs equal
   const double wall_straight = seconds_since(t0);
   CHECK_FALSE(fs::exists(dir / "straight" / "tunnel" / "checkpoint.h5")); // removed when done
   const std::string s = read_text(dir / "straight" / "summary.json");
-  // DEM steps per stage (every coupled cycle is one DEM step; the box packing runs in its own
-  // simulation, so the tunnel's DEM steps start at 0). The stop steps below sit in the middle of
-  // each stage, far from its ends, so the off-by-one of a loop that breaks does not matter.
-  const auto hold = static_cast<std::int64_t>(json_number(s, "bond_hold_steps"));
-  const auto install = static_cast<std::int64_t>(json_number(s, "install_steps")) - hold;
-  const auto coupled = static_cast<std::int64_t>(json_number(s, "coupled_equilibrium_cycles"));
-  const auto excavation = static_cast<std::int64_t>(json_number(s, "excavation_cycles"));
   // The comparison covers cracks and a relaxation only if the run had them.
   REQUIRE(json_number(s, "n_cracks_after_excavation") > 0);
-  REQUIRE(hold > 200);
-  REQUIRE(coupled > 200);
-  REQUIRE(excavation > 2000);
-  const struct {
-    const char* phase;
-    std::int64_t step;
-  } stops[] = {{"installation", install / 2},
-               {"bond_hold", install + hold / 2},
-               {"coupled_equilibrium", install + hold + coupled / 2},
-               {"excavation", install + hold + coupled + excavation / 2}};
+  const auto stops = stage_stops(s);
   for (const auto& stop : stops) {
     const fs::path out = dir / stop.phase;
     t0 = std::chrono::steady_clock::now();
@@ -271,21 +279,7 @@ TEST_CASE("tunnel restart: the ring region, stopped in any stage and restarted, 
   REQUIRE(run_tunnel(dir / "straight", straight) == 0);
   const std::string s = read_text(dir / "straight" / "summary.json");
   REQUIRE(s.find("\"region_shape\": \"ring\"") != std::string::npos);
-  const auto hold = static_cast<std::int64_t>(json_number(s, "bond_hold_steps"));
-  const auto install = static_cast<std::int64_t>(json_number(s, "install_steps")) - hold;
-  const auto coupled = static_cast<std::int64_t>(json_number(s, "coupled_equilibrium_cycles"));
-  const auto excavation = static_cast<std::int64_t>(json_number(s, "excavation_cycles"));
-  REQUIRE(install > 200);
-  REQUIRE(hold > 200);
-  REQUIRE(coupled > 200);
-  REQUIRE(excavation > 2000);
-  const struct {
-    const char* phase;
-    std::int64_t step;
-  } stops[] = {{"installation", install / 2},
-               {"bond_hold", install + hold / 2},
-               {"coupled_equilibrium", install + hold + coupled / 2},
-               {"excavation", install + hold + coupled + excavation / 2}};
+  const auto stops = stage_stops(s);
   for (const auto& stop : stops) {
     const fs::path out = dir / stop.phase;
     Options o = straight;

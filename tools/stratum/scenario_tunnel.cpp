@@ -55,6 +55,7 @@
 #include "stratum/coupling/box_servo.hpp"
 #include "stratum/coupling/coupled_system.hpp"
 #include "stratum/coupling/dem_wall_view.hpp"
+#include "stratum/coupling/interface_stress.hpp"
 #include "stratum/dem/bond_installation.hpp"
 #include "stratum/dem/box_packing.hpp"
 #include "stratum/dem/crack_log.hpp"
@@ -616,7 +617,7 @@ int run(Case& c, const RunOptions& options) {
     }
   }
   std::size_t pre_cracks = log.n_events();
-  std::array<double, 3> interface_stress = interface_mean_stress(system);
+  std::array<double, 3> interface_stress = coupling::interface_mean_stress(system);
   ck.track("coupled/interface_stress", interface_stress);
   ck.track("coupled/cracks", pre_cracks);
   {

@@ -55,13 +55,6 @@ private:
   std::unique_ptr<coupling::RingServo> ring_;
 };
 
-/// Mean compressive stress {xx, yy, xy} of the DEM region from the interface contacts the coupler
-/// transferred at the last cycle (Love's formula over the boundary, sigma_ij A = sum_c F_c,i x_c,j
-/// with F_c the force on the segment, A the polygon's area now) [Pa]. At the coupled equilibrium
-/// before the excavation it must be the in-situ stress (spec §5.3 "check that the mean interface
-/// traction is within 1 % of sigma0").
-std::array<double, 3> interface_mean_stress(coupling::CoupledSystem& system);
-
 /// Distance from (x, y) to the closed polyline `nodes` [m] (the coupling interface: cracks near it
 /// are its artefacts, spec §4.5 item 2).
 double distance_to_polyline(const std::vector<coupling::Vec2>& nodes, double x, double y);
