@@ -1,6 +1,8 @@
 #pragma once
-// Helpers of the scenario integration tests: a scratch directory, running the stratum binary, and
-// reading a file.
+// Helpers of the scenario integration tests: a scratch directory, running the stratum binary,
+// reading a file and a number of a summary.json.
+#include <doctest/doctest.h>
+
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -61,6 +63,14 @@ inline std::string small_disc_case(const std::string& extra) {
          "[rock]\nname = \"basic\"\n"
          "[specimen]\ndiameter = \"20 mm\"\nporosity_tolerance = 0.03\n" +
          extra;
+}
+
+/// The number after the first `"key":` in the JSON text s (summary.json); fails the test if the
+/// key is missing.
+inline double json_number(const std::string& s, const std::string& key) {
+  const auto p = s.find("\"" + key + "\"");
+  REQUIRE_MESSAGE(p != std::string::npos, key);
+  return std::stod(s.substr(s.find(':', p) + 1));
 }
 
 } // namespace scenario_test

@@ -17,11 +17,6 @@
 using namespace scenario_test;
 
 namespace {
-double json_number(const std::string& s, const std::string& key) {
-  const auto p = s.find("\"" + key + "\"");
-  REQUIRE_MESSAGE(p != std::string::npos, key);
-  return std::stod(s.substr(s.find(':', p) + 1));
-}
 // Smallest angle between two axes (directions modulo 180 deg) [deg].
 double axis_difference(double a, double b) {
   const double d = std::fmod(std::abs(a - b), 180.0);

@@ -79,12 +79,6 @@ int run_tunnel(const fs::path& out, const Options& opt) {
   return s.run(c, o);
 }
 
-double json_number(const std::string& s, const std::string& key) {
-  const auto p = s.find("\"" + key + "\"");
-  REQUIRE_MESSAGE(p != std::string::npos, key);
-  return std::stod(s.substr(s.find(':', p) + 1));
-}
-
 // summary.json without its wall-clock fields (wall_s and the cost_s split), the only ones a
 // restart may change.
 std::string without_wall_times(const std::string& json) {

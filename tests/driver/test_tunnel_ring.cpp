@@ -15,11 +15,6 @@
 using namespace scenario_test;
 
 namespace {
-double json_number(const std::string& s, const std::string& key) {
-  const auto p = s.find("\"" + key + "\"");
-  REQUIRE_MESSAGE(p != std::string::npos, key);
-  return std::stod(s.substr(s.find(':', p) + 1));
-}
 
 // Element k of the JSON array `key`.
 double json_element(const std::string& s, const std::string& key, int k) {

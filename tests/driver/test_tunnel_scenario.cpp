@@ -15,11 +15,6 @@
 using namespace scenario_test;
 
 namespace {
-double json_number(const std::string& s, const std::string& key) {
-  const auto p = s.find("\"" + key + "\"");
-  REQUIRE_MESSAGE(p != std::string::npos, key);
-  return std::stod(s.substr(s.find(':', p) + 1));
-}
 
 // A 4 m DEM region of 20-33 cm disks (~250 particles) in a 16 m grid, a 1.2 m tunnel: seconds.
 std::string small_tunnel_case(const std::string& extra) {
