@@ -68,3 +68,26 @@ TEST_CASE("ucs and sweep: bad input is rejected before anything is written") {
                   "parameter = \"a\"\nvalues = [1]\n",
                   {"base", "does not exist"});
 }
+
+TEST_CASE("platen speed control: bad input is rejected before anything is written") {
+  // Every message names the case file, the key, the value and the reason.
+  expect_rejected("speed_control_unknown",
+                  small_disc_case("[loading]\nplaten_speed_control = \"fast\"\n"),
+                  {"case.toml", "loading.platen_speed_control", "fast", "constant", "adaptive"});
+  expect_rejected("speed_max_below_v",
+                  small_disc_case("[loading]\nplaten_speed_control = \"adaptive\"\n"
+                                  "platen_velocity = \"0.05 m/s\"\n"
+                                  "platen_velocity_max = \"0.02 m/s\"\n"),
+                  {"case.toml", "loading.platen_velocity_max", "0.02 m/s", "0.05"});
+  expect_rejected("speed_max_unit",
+                  small_disc_case("[loading]\nplaten_speed_control = \"adaptive\"\n"
+                                  "platen_velocity_max = \"0.5 MPa\"\n"),
+                  {"case.toml", "loading.platen_velocity_max", "MPa"});
+  expect_rejected("speed_max_without_adaptive",
+                  small_disc_case("[loading]\nplaten_velocity_max = \"0.5 m/s\"\n"),
+                  {"case.toml", "loading.platen_velocity_max", "adaptive"});
+  expect_rejected("ucs_speed_control",
+                  "kind = \"ucs\"\n[rock]\nname = \"slate\"\n[loading]\n"
+                  "platen_speed_control = \"Adaptive\"\n",
+                  {"case.toml", "loading.platen_speed_control", "Adaptive"});
+}

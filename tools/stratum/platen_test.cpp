@@ -3,6 +3,7 @@
 #include "atomic_file.hpp"
 #include "hdf5_output.hpp"
 #include "load_curve.hpp"
+#include "platen_test_speed.hpp"
 #include "vtk_output.hpp"
 
 #include <algorithm>
@@ -20,6 +21,18 @@ PlatenLoading read_platen_loading(Case& c, const PlatenLoading& defaults) {
   // that is no loading test, and a huge value is a typo (issue 9 "huge numbers").
   L.platen_velocity = c.quantity("loading.platen_velocity", Dim::velocity, defaults.platen_velocity,
                                  Range::left_open(0.0, 100.0));
+  const std::string control =
+      c.string("loading.platen_speed_control", std::string("constant"), {"constant", "adaptive"});
+  L.adaptive_speed = control == "adaptive";
+  // A cap only: the rule of platen_test_speed.hpp sets the speed; 10 v leaves it room on the
+  // elastic branch and stays far below the 100 m/s impact bound.
+  if (L.adaptive_speed)
+    L.platen_velocity_max =
+        c.quantity("loading.platen_velocity_max", Dim::velocity, 10.0 * L.platen_velocity,
+                   Range::closed(L.platen_velocity, 100.0));
+  else if (c.has("loading.platen_velocity_max"))
+    c.fail("loading.platen_velocity_max",
+           "is used only with loading.platen_speed_control = \"adaptive\"");
   L.ramp_travel =
       c.quantity("loading.ramp_travel", Dim::length, defaults.ramp_travel, Range::positive());
   L.platen_modulus =
@@ -221,7 +234,7 @@ std::vector<LoadSample> load_curve_state(const std::string& prefix, const dem::S
 void write_checkpoint(const SpecimenCheckpoint& ck, const dem::RockSimulation& sim,
                       const dem::CrackLog& log, const LoopState& st, const PeakTracker& tracker,
                       const PeakTracker& top_filter, const PeakTracker& bottom_filter,
-                      const PlatenTestResult& r, double wall_now) {
+                      const PlatenSpeedControl& speed, const PlatenTestResult& r, double wall_now) {
   Checkpoint c;
   {
     dem::StateArchive state;
@@ -236,6 +249,9 @@ void write_checkpoint(const SpecimenCheckpoint& ck, const dem::RockSimulation& s
                                   st.below_steps, static_cast<std::int64_t>(st.levels.size())});
   a.put("platen/reals", std::vector<double>{st.t0, st.next_level, st.running_max,
                                             st.peak_capture_force, st.below_from, wall_now});
+  const PlatenSpeedControl::State sp = speed.state();
+  a.put("platen/speed",
+        std::vector<double>{sp.v, sp.v_peak, sp.latched_travel, sp.latched ? 1.0 : 0.0});
   save_tracker(tracker, "platen/tracker/", a);
   save_tracker(top_filter, "platen/top_filter/", a);
   save_tracker(bottom_filter, "platen/bottom_filter/", a);
@@ -255,7 +271,7 @@ void write_checkpoint(const SpecimenCheckpoint& ck, const dem::RockSimulation& s
 
 void read_checkpoint(const SpecimenCheckpoint& ck, dem::RockSimulation& sim, dem::CrackLog& log,
                      LoopState& st, PeakTracker& tracker, PeakTracker& top_filter,
-                     PeakTracker& bottom_filter, PlatenTestResult& r) {
+                     PeakTracker& bottom_filter, PlatenSpeedControl& speed, PlatenTestResult& r) {
   const Checkpoint c = Checkpoint::load(ck.file);
   check_specimen_checkpoint(c, ck);
   const dem::StateArchive a = get_archive(c, "");
@@ -273,6 +289,12 @@ void read_checkpoint(const SpecimenCheckpoint& ck, dem::RockSimulation& sim, dem
     st.below_steps = n[4];
     st.t0 = v[0], st.next_level = v[1], st.running_max = v[2], st.peak_capture_force = v[3];
     st.below_from = v[4], st.wall_before = v[5];
+    // A checkpoint written before the adaptive speed has no platen/speed; its run was at the
+    // constant speed, which the control recomputes from the time alone.
+    if (a.has("platen/speed")) {
+      const auto& sp = a.reals("platen/speed", 4);
+      speed.restore({sp[0], sp[1], sp[2], sp[3] != 0.0});
+    }
     load_tracker(tracker, "platen/tracker/", a);
     load_tracker(top_filter, "platen/top_filter/", a);
     load_tracker(bottom_filter, "platen/bottom_filter/", a);
@@ -305,11 +327,14 @@ PlatenTestResult run_platen_test(dem::RockSimulation& sim, dem::CrackLog& log,
   // platen, so the raw per-step forces chatter far more than their difference means).
   PeakTracker top_filter(static_cast<std::size_t>(L.filter_window), L.f_stop);
   PeakTracker bottom_filter(static_cast<std::size_t>(L.filter_window), L.f_stop);
+  PlatenSpeedControl speed(PlatenSpeedRule{L.adaptive_speed, L.platen_velocity,
+                                           L.platen_velocity_max, L.ramp_travel,
+                                           L.balance_tolerance});
   LoopState st;
   if (ck.enabled && ck.restart && std::filesystem::exists(ck.file)) {
     // Continue a checkpointed run (the simulation was built from the same case, so models,
     // settings and the new-pair policy are those of the run that wrote the checkpoint).
-    read_checkpoint(ck, sim, log, st, tracker, top_filter, bottom_filter, r);
+    read_checkpoint(ck, sim, log, st, tracker, top_filter, bottom_filter, speed, r);
     r.resumed_at_step = st.s;
   } else {
     auto& p = sim.particles();
@@ -333,7 +358,6 @@ PlatenTestResult run_platen_test(dem::RockSimulation& sim, dem::CrackLog& log,
   sim.batch<dem::SmoothJointBatch>().crack_log = &log;
   const std::size_t top = st.top, bot = st.bot;
   const double t0 = st.t0;
-  const double t_ramp = 2.0 * L.ramp_travel / L.platen_velocity;
   std::deque<StateCapture>& levels = st.levels;
   double last_checkpoint = 0.0; // wall seconds since t_start
   for (std::int64_t& s = st.s;; ++s) {
@@ -344,7 +368,7 @@ PlatenTestResult run_platen_test(dem::RockSimulation& sim, dem::CrackLog& log,
       const bool due = ck.interval_s > 0.0 && (s & 255) == 0 &&
                        wall_since_start() - last_checkpoint >= ck.interval_s;
       if (stop_now || due) {
-        write_checkpoint(ck, sim, log, st, tracker, top_filter, bottom_filter, r,
+        write_checkpoint(ck, sim, log, st, tracker, top_filter, bottom_filter, speed, r,
                          st.wall_before + wall_since_start());
         last_checkpoint = wall_since_start();
         r.checkpoint_step = s;
@@ -356,7 +380,17 @@ PlatenTestResult run_platen_test(dem::RockSimulation& sim, dem::CrackLog& log,
         return r;
       }
     }
-    const double v = L.platen_velocity * std::min(1.0, (sim.time() - t0) / t_ramp);
+    // The speed rule (platen_test_speed.hpp) reads the state after the previous step: the
+    // moving-average force imbalance and whether a bond has broken during the loading.
+    const double mean_filtered = 0.5 * (top_filter.filtered() + bottom_filter.filtered());
+    const double imbalance =
+        mean_filtered > 0.0
+            ? std::abs(top_filter.filtered() - bottom_filter.filtered()) / mean_filtered
+            : 0.0;
+    const double travel_before = sim.walls()[bot].displacement_y - sim.walls()[top].displacement_y;
+    // `log` records the cracks of this loading only (the batches write to it from here on).
+    const double v =
+        speed.next(sim.time() - t0, sim.timestep(), travel_before, imbalance, log.n_events() > 0);
     sim.walls()[top].vy = -v;
     sim.walls()[bot].vy = v;
     // The state energies (kinetic, strain) are read only by the sample rows, so they are evaluated
@@ -436,6 +470,8 @@ PlatenTestResult run_platen_test(dem::RockSimulation& sim, dem::CrackLog& log,
   }
   r.peak_force = tracker.peak();
   r.peak_travel = tracker.peak_at();
+  r.platen_velocity_peak = speed.velocity_peak();
+  r.quasi_static_from_travel = speed.latched_at_travel();
   // The level capture nearest to half the peak, on the pre-peak branch.
   double best = std::numeric_limits<double>::infinity();
   for (auto& c : levels) {

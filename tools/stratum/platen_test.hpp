@@ -26,7 +26,9 @@ namespace stratum::driver {
 
 /// Loading and monitoring parameters (case table [loading] and [monitor]).
 struct PlatenLoading {
-  double platen_velocity = 0.05;    ///< speed of each platen after the ramp [m/s] (spec §7.2)
+  double platen_velocity = 0.05; ///< speed of each platen after the ramp [m/s] (spec §7.2)
+  bool adaptive_speed = false;   ///< loading.platen_speed_control = "adaptive" (platen_test_speed)
+  double platen_velocity_max = 0.5; ///< adaptive: highest speed before the first crack [m/s]
   double ramp_travel = 2e-6;        ///< travel of each platen during the velocity ramp [m] (§1.6)
   double platen_modulus = 30e9;     ///< E* of the frictionless platen contacts [Pa] (§2.3)
   double platen_friction = 0.0;     ///< platen friction coefficient (spec §2.3, §8: frictionless)
@@ -45,7 +47,8 @@ struct PlatenLoading {
 
 /// Reads the case tables [loading] and [monitor] (the keys are the PlatenLoading fields; the
 /// Brazilian and uniaxial tests share them). `defaults` gives each key's default; the default of
-/// loading.stop_confirm_steps is 5 filter windows. platen_friction is not a case key.
+/// loading.stop_confirm_steps is 5 filter windows, that of loading.platen_velocity_max 10
+/// platen_velocity. platen_friction is not a case key.
 PlatenLoading read_platen_loading(Case& c, const PlatenLoading& defaults);
 
 /// One row of the load curve.
@@ -90,6 +93,9 @@ struct PlatenTestResult {
   std::string stop_reason;
   std::int64_t checkpoint_step = -1; ///< loading step of the last checkpoint written (-1: none)
   std::int64_t resumed_at_step = -1; ///< loading step the run continued from (-1: a fresh start)
+  double platen_velocity_peak = 0.0; ///< highest platen speed used [m/s]
+  /// Adaptive speed: closure at which the speed returned to platen_velocity for good (-1: never).
+  double quasi_static_from_travel = -1.0;
   QuasiStaticMeasures quasi_static;
   StateCapture half_peak, at_peak, at_stop;
   ReferencePositions reference;

@@ -180,6 +180,8 @@ std::optional<DiscResult> run_disc(const BrazilianInputs& in, const dem::Packing
   d.genesis_wall_s = pk.report.wall_seconds;
   d.stop_reason = pr.stop_reason;
   d.quasi_static = pr.quasi_static;
+  d.platen_velocity_peak = pr.platen_velocity_peak;
+  d.quasi_static_from_travel = pr.quasi_static_from_travel;
   if (pr.half_peak.valid && pr.half_peak.force > 0.0) {
     const double st = brazilian_strength(pr.half_peak.force, in.genesis.diameter);
     const auto& s = pr.half_peak.centre_stress;
@@ -217,7 +219,9 @@ std::string disc_result_json(const DiscResult& d, const std::string& specimen,
       .field("steps", d.steps)
       .field("wall_s", d.wall_s)
       .field("genesis_wall_s", d.genesis_wall_s)
-      .field("stop_reason", d.stop_reason);
+      .field("stop_reason", d.stop_reason)
+      .field("platen_velocity_peak_m_per_s", d.platen_velocity_peak)
+      .field("quasi_static_from_travel_m", d.quasi_static_from_travel);
   j.key("quasi_static")
       .begin_object()
       .field("force_balance_error_max", d.quasi_static.force_balance_error_max)
@@ -250,6 +254,11 @@ DiscResult disc_result_from_json(const JsonValue& v) {
   d.wall_s = v.at("wall_s").number();
   d.genesis_wall_s = v.at("genesis_wall_s").number();
   d.stop_reason = v.at("stop_reason").text();
+  // Absent from the disc results written before the adaptive platen speed.
+  if (v.has("platen_velocity_peak_m_per_s"))
+    d.platen_velocity_peak = v.at("platen_velocity_peak_m_per_s").number();
+  if (v.has("quasi_static_from_travel_m"))
+    d.quasi_static_from_travel = v.at("quasi_static_from_travel_m").number();
   const JsonValue& q = v.at("quasi_static");
   d.quasi_static.force_balance_error_max = q.at("force_balance_error_max").number();
   d.quasi_static.unbalanced_ratio_mean = q.at("unbalanced_ratio_mean").number();
@@ -541,6 +550,7 @@ void write_brazilian_summary(const std::filesystem::path& file, const BrazilianI
       .field("min_radius_m", in.genesis.min_radius)
       .field("weak_planes", in.weak_planes)
       .field("platen_velocity_m_per_s", in.loading.platen_velocity)
+      .field("platen_speed_control", in.loading.adaptive_speed ? "adaptive" : "constant")
       .field("f_stop", in.loading.f_stop)
       .field("angles_deg", deg)
       .field("seeds", in.seeds)

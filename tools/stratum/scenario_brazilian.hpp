@@ -51,9 +51,11 @@ struct DiscResult {
   double wall_s = 0.0, genesis_wall_s = 0.0;
   std::string stop_reason;
   QuasiStaticMeasures quasi_static;
-  double centre_sxx_over_sigma_t = 0.0; ///< −σ_xx/(2F/πD) at 0.5 F_peak (tension is −)
-  double centre_syy_over_sxx = 0.0;     ///< σ_yy/σ_xx at 0.5 F_peak (Hondros: −3)
-  std::size_t n_crack_events = 0;       ///< crack events of the crack log (for the log line)
+  double centre_sxx_over_sigma_t = 0.0;   ///< −σ_xx/(2F/πD) at 0.5 F_peak (tension is −)
+  double centre_syy_over_sxx = 0.0;       ///< σ_yy/σ_xx at 0.5 F_peak (Hondros: −3)
+  std::size_t n_crack_events = 0;         ///< crack events of the crack log (for the log line)
+  double platen_velocity_peak = 0.0;      ///< highest platen speed used [m/s]
+  double quasi_static_from_travel = -1.0; ///< adaptive: closure where v fell back for good [m]
 };
 
 /// Per-angle statistics over seeds and the curve analysis.
