@@ -168,82 +168,89 @@ std::string without_wall_times(const std::string& json) {
 } // namespace
 
 TEST_CASE("restart: N steps straight equal N/2 + checkpoint file + restart + N/2, bit for bit") {
-  const auto dir = scratch_dir("restart_bitwise");
-  // max_steps = N; f_stop may end the run earlier, which the check below makes visible.
-  const Specimen spec =
-      make_specimen(tiny_disc_case("[test]\nangles = [\"30 deg\"]\nseeds = [3]\n"
-                                   "[loading]\nmax_steps = 4000\nsample_interval = 10\n"
-                                   "platen_velocity = \"0.25 m/s\"\n"));
-  SpecimenCheckpoint ck;
-  ck.enabled = true;
-  ck.file = dir / "beta_30" / "seed_3" / "checkpoint.h5";
-  ck.specimen = "beta_30/seed_3";
-  ck.resolved_case = spec.resolved_case;
+  // Both platen speed controls: the adaptive one carries its own state (platen_test_speed.hpp).
+  for (const std::string control : {"constant", "adaptive"}) {
+    CAPTURE(control);
+    const auto dir = scratch_dir("restart_bitwise_" + control);
+    // max_steps = N; f_stop may end the run earlier, which the check below makes visible.
+    const Specimen spec =
+        make_specimen(tiny_disc_case("[test]\nangles = [\"30 deg\"]\nseeds = [3]\n"
+                                     "[loading]\nmax_steps = 4000\nsample_interval = 10\n"
+                                     "platen_velocity = \"0.25 m/s\"\nplaten_speed_control = \"" +
+                                     control + "\"\n"));
+    SpecimenCheckpoint ck;
+    ck.enabled = true;
+    ck.file = dir / "beta_30" / "seed_3" / "checkpoint.h5";
+    ck.specimen = "beta_30/seed_3";
+    ck.resolved_case = spec.resolved_case;
 
-  // Straight run, N steps.
-  auto sim_a = build(spec);
-  dem::CrackLog log_a;
-  const auto t0 = std::chrono::steady_clock::now();
-  const PlatenTestResult a = load(spec, *sim_a, log_a, SpecimenCheckpoint{});
-  const double wall_a =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const std::int64_t n = a.steps;
-  // The comparison covers broken bonds and a load curve past its start only if the run got there.
-  REQUIRE(n >= 2000);
-  REQUIRE(log_a.n_events() > 0);
+    // Straight run, N steps.
+    auto sim_a = build(spec);
+    dem::CrackLog log_a;
+    const auto t0 = std::chrono::steady_clock::now();
+    const PlatenTestResult a = load(spec, *sim_a, log_a, SpecimenCheckpoint{});
+    const double wall_a =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const std::int64_t n = a.steps;
+    // The comparison covers broken bonds and a load curve past its start only if the run got there.
+    REQUIRE(n >= 2000);
+    REQUIRE(log_a.n_events() > 0);
 
-  // Interrupted at N/2 (as SIGINT would: checkpoint at the start of a step, no results).
-  auto sim_b = build(spec);
-  dem::CrackLog log_b;
-  SpecimenCheckpoint stop = ck;
-  stop.stop_at_step = n / 2;
-  const PlatenTestResult b = load(spec, *sim_b, log_b, stop);
-  CHECK(b.stop_reason == "interrupted");
-  CHECK(b.checkpoint_step == n / 2);
-  CHECK(b.curve.size() < a.curve.size());
-  REQUIRE(std::filesystem::exists(ck.file));
+    // Interrupted at N/2 (as SIGINT would: checkpoint at the start of a step, no results).
+    auto sim_b = build(spec);
+    dem::CrackLog log_b;
+    SpecimenCheckpoint stop = ck;
+    stop.stop_at_step = n / 2;
+    const PlatenTestResult b = load(spec, *sim_b, log_b, stop);
+    CHECK(b.stop_reason == "interrupted");
+    CHECK(b.checkpoint_step == n / 2);
+    CHECK(b.curve.size() < a.curve.size());
+    REQUIRE(std::filesystem::exists(ck.file));
 
-  // A new simulation built from the same case, restarted from the file, runs the other half.
-  auto sim_c = build(spec);
-  // On another thread count: the DEM is deterministic for any (simulation.hpp), so a restart may
-  // use a different --threads.
-  sim_c->settings().n_threads = 2;
-  dem::CrackLog log_c;
-  SpecimenCheckpoint resume = ck;
-  resume.restart = true;
-  const PlatenTestResult c = load(spec, *sim_c, log_c, resume);
-  CHECK(c.resumed_at_step == n / 2);
-  CHECK(c.steps == n);
-  CHECK(c.stop_reason == a.stop_reason);
-  std::printf("restart: %lld steps straight (%.2f s, %zu particles, %zu cracks, %zu FJ + %zu SJ "
-              "contacts), checkpoint at step %lld (%.0f kB), resumed to step %lld\n",
-              static_cast<long long>(n), wall_a, sim_a->particles().size(), log_a.n_events(),
-              sim_a->batch<dem::FlatJointBatch>().pairs.size(),
-              sim_a->batch<dem::SmoothJointBatch>().pairs.size(),
-              static_cast<long long>(b.checkpoint_step),
-              static_cast<double>(std::filesystem::file_size(ck.file)) / 1024.0,
-              static_cast<long long>(c.steps));
+    // A new simulation built from the same case, restarted from the file, runs the other half.
+    auto sim_c = build(spec);
+    // On another thread count: the DEM is deterministic for any (simulation.hpp), so a restart may
+    // use a different --threads.
+    sim_c->settings().n_threads = 2;
+    dem::CrackLog log_c;
+    SpecimenCheckpoint resume = ck;
+    resume.restart = true;
+    const PlatenTestResult c = load(spec, *sim_c, log_c, resume);
+    CHECK(c.resumed_at_step == n / 2);
+    CHECK(c.steps == n);
+    CHECK(c.stop_reason == a.stop_reason);
+    std::printf("restart: %lld steps straight (%.2f s, %zu particles, %zu cracks, %zu FJ + %zu SJ "
+                "contacts), checkpoint at step %lld (%.0f kB), resumed to step %lld\n",
+                static_cast<long long>(n), wall_a, sim_a->particles().size(), log_a.n_events(),
+                sim_a->batch<dem::FlatJointBatch>().pairs.size(),
+                sim_a->batch<dem::SmoothJointBatch>().pairs.size(),
+                static_cast<long long>(b.checkpoint_step),
+                static_cast<double>(std::filesystem::file_size(ck.file)) / 1024.0,
+                static_cast<long long>(c.steps));
 
-  // Bitwise: every array of the state (particles, contacts with history and bond states, walls,
-  // wall contacts, neighbour search, step, time, dt, energies, last forces, crack log).
-  const auto diff = archive_differences(full_state(*sim_a, log_a), full_state(*sim_c, log_c));
-  std::string names;
-  for (const auto& d : diff)
-    names += d + " ";
-  CHECK_MESSAGE(diff.empty(), "state entries that differ: " << names);
-  CHECK(sim_a->step_count() == sim_c->step_count());
-  // The load curve, the peak and the snapshots.
-  REQUIRE(a.curve.size() == c.curve.size());
-  std::size_t first_bad = a.curve.size();
-  for (std::size_t k = 0; k < a.curve.size() && first_bad == a.curve.size(); ++k)
-    if (!same_sample(a.curve[k], c.curve[k]))
-      first_bad = k;
-  CHECK_MESSAGE(first_bad == a.curve.size(), "load curve differs from row " << first_bad);
-  CHECK(same_bits(std::vector<double>{a.peak_force, a.peak_travel},
-                  std::vector<double>{c.peak_force, c.peak_travel}));
-  CHECK(same_capture(a.half_peak, c.half_peak));
-  CHECK(same_capture(a.at_peak, c.at_peak));
-  CHECK(same_capture(a.at_stop, c.at_stop));
+    // Bitwise: every array of the state (particles, contacts with history and bond states, walls,
+    // wall contacts, neighbour search, step, time, dt, energies, last forces, crack log).
+    const auto diff = archive_differences(full_state(*sim_a, log_a), full_state(*sim_c, log_c));
+    std::string names;
+    for (const auto& d : diff)
+      names += d + " ";
+    CHECK_MESSAGE(diff.empty(), "state entries that differ: " << names);
+    CHECK(sim_a->step_count() == sim_c->step_count());
+    // The load curve, the peak and the snapshots.
+    REQUIRE(a.curve.size() == c.curve.size());
+    std::size_t first_bad = a.curve.size();
+    for (std::size_t k = 0; k < a.curve.size() && first_bad == a.curve.size(); ++k)
+      if (!same_sample(a.curve[k], c.curve[k]))
+        first_bad = k;
+    CHECK_MESSAGE(first_bad == a.curve.size(), "load curve differs from row " << first_bad);
+    CHECK(same_bits(std::vector<double>{a.peak_force, a.peak_travel},
+                    std::vector<double>{c.peak_force, c.peak_travel}));
+    CHECK(same_capture(a.half_peak, c.half_peak));
+    CHECK(same_capture(a.at_peak, c.at_peak));
+    CHECK(same_capture(a.at_stop, c.at_stop));
+    CHECK(same_bits(std::vector<double>{a.platen_velocity_peak, a.quasi_static_from_travel},
+                    std::vector<double>{c.platen_velocity_peak, c.quasi_static_from_travel}));
+  }
 }
 
 TEST_CASE("restart: a checkpoint of another case or specimen is refused; a damaged one too") {

@@ -11,15 +11,14 @@
 // bounds both by what the constant-speed run itself accepts at the end of its ramp, whatever the
 // specimen size (no length or time constant enters). The speed rises no faster than the target
 // does, dv/dt ≤ v_now·v/u_ramp (at v_now = v the start ramp's acceleration: no wave, §1.6), and
-// drops at once (a lower platen speed
-// is no shock: the platens keep closing). While the moving-average platen force imbalance
-// exceeds monitor.balance_tolerance (§1.6 check 1) the target is v. The first crack (an FJ
-// element or an SJ breaking) latches v: the peak and the post-peak branch, where bonds break and
-// the test is rate-sensitive, run at the quasi-static speed as in the constant mode. Every input
-// is a deterministic function of the simulation state, so the speed history does not depend on
-// the thread count.
-#include <cstdint>
-#include <string>
+// drops at once (a lower platen speed is no shock: the platens keep closing). While the
+// moving-average platen force imbalance exceeds monitor.balance_tolerance (§1.6 check 1) the
+// target is v. The first crack (an FJ element or an SJ breaking) latches v: the peak and the
+// post-peak branch, where bonds break and the test is rate-sensitive, run at the quasi-static
+// speed as in the constant mode. Every input is a deterministic function of the simulation
+// state, so the speed history does not depend on the thread count. Measured (docs/cases.md): bonds
+// start breaking at 7-61 % of the peak closure, so a disc saves only 4-7 % of its steps; the
+// default stays "constant".
 
 namespace stratum::driver {
 

@@ -66,6 +66,8 @@ struct UcsResult {
   double wall_s = 0.0;
   std::string stop_reason;
   QuasiStaticMeasures quasi_static;
+  double platen_velocity_peak = 0.0;      ///< highest platen speed used [m/s]
+  double quasi_static_from_travel = -1.0; ///< adaptive: closure where v fell back for good [m]
 };
 
 UcsInputs read_inputs(Case& c) {
@@ -225,6 +227,8 @@ std::optional<UcsResult> run_ucs_specimen(const UcsInputs& in, const dem::Packin
   u.wall_s = pr.wall_s;
   u.stop_reason = pr.stop_reason;
   u.quasi_static = pr.quasi_static;
+  u.platen_velocity_peak = pr.platen_velocity_peak;
+  u.quasi_static_from_travel = pr.quasi_static_from_travel;
   write_platen_outputs(out_dir / ck.specimen, pr, log, in.vtk, 2.0 * g.min_radius,
                        ResultsMeta{checkpoint.resolved_case, static_cast<std::uint64_t>(u.seed)});
   std::filesystem::remove(ck.file); // the results are complete: the checkpoint is stale
@@ -246,7 +250,9 @@ std::string ucs_result_json(const UcsResult& u, const std::string& specimen,
       .field("nu", u.nu)
       .field("steps", u.steps)
       .field("wall_s", u.wall_s)
-      .field("stop_reason", u.stop_reason);
+      .field("stop_reason", u.stop_reason)
+      .field("platen_velocity_peak_m_per_s", u.platen_velocity_peak)
+      .field("quasi_static_from_travel_m", u.quasi_static_from_travel);
   j.key("quasi_static")
       .begin_object()
       .field("force_balance_error_max", u.quasi_static.force_balance_error_max)
@@ -269,6 +275,11 @@ UcsResult ucs_result_from_json(const JsonValue& v) {
   u.steps = v.at("steps").integer();
   u.wall_s = v.at("wall_s").number();
   u.stop_reason = v.at("stop_reason").text();
+  // Absent from the results written before the adaptive platen speed.
+  if (v.has("platen_velocity_peak_m_per_s"))
+    u.platen_velocity_peak = v.at("platen_velocity_peak_m_per_s").number();
+  if (v.has("quasi_static_from_travel_m"))
+    u.quasi_static_from_travel = v.at("quasi_static_from_travel_m").number();
   const JsonValue& q = v.at("quasi_static");
   u.quasi_static.force_balance_error_max = q.at("force_balance_error_max").number();
   u.quasi_static.unbalanced_ratio_mean = q.at("unbalanced_ratio_mean").number();
