@@ -2,8 +2,9 @@
 # Issue 4 acceptance runs, then docs/validation.md from their summaries (one command):
 #   tools/validate.sh [--full] [--out DIR] [--bin PATH/TO/stratum]
 # Default ("quick", what fits a shared 2-core machine): 25 mm discs and 25 x 50 mm UCS specimens with
-# the paper's particle size (R_min = 0.2 mm), one seed. --full: the paper-size 50 mm discs, 50 x 100 mm
-# UCS and 3 seeds (hours on 2 cores). Runs whose summary.json exists are not repeated (re-run to
+# the paper's particle size (R_min = 0.2 mm), seeds 1-4 for the Brazilian curves, one UCS specimen
+# per rock and angle. --full: the paper-size 50 mm discs, 50 x 100 mm UCS and 3 seeds (hours on 2
+# cores). Runs whose summary.json exists are not repeated (re-run to
 # resume); the report lists every figure measured so far, including misses.
 set -uo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -21,9 +22,12 @@ while [ $# -gt 0 ]; do
 done
 mkdir -p "$out"
 if [ $full = 1 ]; then
-  size=(); ucs_size=(); seeds='[1,2,3]'
+  size=(); ucs_size=(); study_seeds='[1,2,3]'
 else
-  size=(--set 'specimen.diameter="25 mm"'); ucs_size=(--set 'specimen.width="25 mm"' --set 'specimen.height="50 mm"'); seeds='[1]'
+  size=(--set 'specimen.diameter="25 mm"'); ucs_size=(--set 'specimen.width="25 mm"' --set 'specimen.height="50 mm"')
+  # Four seeds for the Brazilian curves: at 25 mm one disc's strength scatters by up to 1.9x
+  # between seeds (beta = 0: 4.3-8.9 MPa), enough to change a one-seed trend class.
+  study_seeds='[1,2,3,4]'
 fi
 run() { # name case args...
   local name=$1 case_file=$2; shift 2
@@ -36,7 +40,7 @@ run() { # name case args...
 }
 B="$root/cases/brazilian"
 # 1. Table 3 case 0 (also case 2 phi_s = 0.1 and case 3 sigma_c = c_b = 50 MPa: the same parameters).
-run case0 "$B/basic.toml" "${size[@]}" --set "test.seeds=$seeds"
+run case0 "$B/basic.toml" "${size[@]}" --set "test.seeds=$study_seeds" --set output.vtk=false
 # 4. speed: case-0 discs at beta = 0, 45, 90 deg, seeds 1-4, at the default v and at v/2. Four
 # seeds because one disc's peak moves by up to 17 % between the two speeds (a different crack path),
 # more than the 3 % criterion, while the seed mean moves by ~2 %: the criterion is judged on means.
@@ -44,14 +48,14 @@ speed=(--set 'test.seeds=[1,2,3,4]' --set 'test.angles=["0 deg","45 deg","90 deg
 run case0_half_speed "$B/basic.toml" "${size[@]}" "${speed[@]}" --set 'loading.platen_velocity="0.025 m/s"'
 run case0_speed_ref "$B/basic.toml" "${size[@]}" "${speed[@]}"
 # 2. Table 3 case 2: phi_s = 0.3 and 0.4 (0.1 is case 0).
-run case2_phis_0.3 "$B/basic.toml" "${size[@]}" --set "test.seeds=$seeds" --set rock.flat_joint.slit_fraction=0.3
-run case2_phis_0.4 "$B/basic.toml" "${size[@]}" --set "test.seeds=$seeds" --set rock.flat_joint.slit_fraction=0.4
+run case2_phis_0.3 "$B/basic.toml" "${size[@]}" --set "test.seeds=$study_seeds" --set output.vtk=false --set rock.flat_joint.slit_fraction=0.3
+run case2_phis_0.4 "$B/basic.toml" "${size[@]}" --set "test.seeds=$study_seeds" --set output.vtk=false --set rock.flat_joint.slit_fraction=0.4
 # 3. Table 5 rocks: UCS E0/E90, then the NFS curves.
 for r in poster_sandstone phyllite boryeong_shale slate leubsdorfer_gneiss; do
   run "ucs_$r" "$root/cases/ucs/$r.toml" "${ucs_size[@]}"
 done
 for r in poster_sandstone leubsdorfer_gneiss phyllite boryeong_shale slate; do
-  run "nfs_$r" "$B/$r.toml" "${size[@]}" --set "test.seeds=$seeds"
+  run "nfs_$r" "$B/$r.toml" "${size[@]}" --set "test.seeds=$study_seeds" --set output.vtk=false
 done
 # 5. performance: one paper-size 50 mm disc (beta = 90 deg) to stop, the same disc at half the speed
 # (acceptance 4 at the paper size) and the 7-angle one-seed curve of 50 mm discs.
