@@ -1,6 +1,7 @@
 // ctest-labels: integration
 // The adaptive platen speed (tools/stratum/platen_test_speed.hpp, spec dem.md §1.6): the rule
 // step by step, then a small disc loaded at the constant and at the adaptive speed.
+#include "brazilian_test_util.hpp"
 #include "platen_test_speed.hpp"
 #include "scenario_brazilian.hpp"
 #include "scenario_test_util.hpp"
@@ -130,12 +131,7 @@ SmallDisc run_small_disc(const std::string& name, const std::string& loading) {
   const std::string text = small_disc_case("[test]\nangles = [\"90 deg\"]\nseeds = [1]\n"
                                            "[output]\nvtk = false\n[loading]\n" +
                                            loading);
-  Case c = Case::from_string(text, (dir / "case.toml").string());
-  (void)c.string("kind"); // read by the scenario registry in `stratum run`
-  const BrazilianInputs in = read_brazilian_inputs(c);
-  const BrazilianResults r = run_brazilian(in, dir / "out", true);
-  REQUIRE(r.discs.size() == 1);
-  const DiscResult& d = r.discs.front();
+  const DiscResult d = run_one_disc(text, dir);
   const double up = peak_travel(dir / "out" / "beta_90" / "seed_1" / "history.csv");
   std::printf("%s: sigma_t = %.3f MPa, %lld steps, v_peak = %.3f m/s, v latched at %.1f um, "
               "peak at %.1f um\n",

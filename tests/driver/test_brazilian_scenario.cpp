@@ -2,6 +2,7 @@
 // kind = "brazilian" on small discs (issue 4): summary.json fields, per-disc outputs, the centre
 // stress of an unjointed disc against the point-load / Hondros solution (spec dem.md §10.7), and
 // thread-count independence of a two-specimen run.
+#include "brazilian_test_util.hpp"
 #include "scenario_brazilian.hpp"
 #include "scenario_test_util.hpp"
 
@@ -57,12 +58,7 @@ TEST_CASE("brazilian: unjointed disc centre stress vs the point-load solution (s
   const auto dir = scratch_dir("brazilian_hondros");
   const std::string text = small_disc_case(
       "weak_planes = false\n[test]\nangles = [\"0 deg\"]\nseeds = [1]\n[output]\nvtk = false\n");
-  Case c = Case::from_string(text, (dir / "case.toml").string());
-  (void)c.string("kind"); // read by the scenario registry in `stratum run`
-  const BrazilianInputs in = read_brazilian_inputs(c);
-  const BrazilianResults r = run_brazilian(in, dir / "out", true);
-  REQUIRE(r.discs.size() == 1);
-  const DiscResult& d = r.discs.front();
+  const DiscResult d = run_one_disc(text, dir);
   std::printf("unjointed 20 mm disc: sigma_t = %.3f MPa, centre -sigma_xx/(2F/piD) = %.3f, "
               "sigma_yy/sigma_xx = %.3f at 0.5 F_peak, %lld steps\n",
               d.sigma_t * 1e-6, d.centre_sxx_over_sigma_t, d.centre_syy_over_sxx,

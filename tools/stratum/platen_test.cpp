@@ -1,6 +1,7 @@
 #include "platen_test.hpp"
 
 #include "atomic_file.hpp"
+#include "crack_table.hpp"
 #include "hdf5_output.hpp"
 #include "load_curve.hpp"
 #include "platen_test_speed.hpp"
@@ -382,11 +383,7 @@ PlatenTestResult run_platen_test(dem::RockSimulation& sim, dem::CrackLog& log,
     }
     // The speed rule (platen_test_speed.hpp) reads the state after the previous step: the
     // moving-average force imbalance and whether a bond has broken during the loading.
-    const double mean_filtered = 0.5 * (top_filter.filtered() + bottom_filter.filtered());
-    const double imbalance =
-        mean_filtered > 0.0
-            ? std::abs(top_filter.filtered() - bottom_filter.filtered()) / mean_filtered
-            : 0.0;
+    const double imbalance = platen_imbalance(top_filter.filtered(), bottom_filter.filtered());
     const double travel_before = sim.walls()[bot].displacement_y - sim.walls()[top].displacement_y;
     // `log` records the cracks of this loading only (the batches write to it from here on).
     const double v =
@@ -488,11 +485,9 @@ PlatenTestResult run_platen_test(dem::RockSimulation& sim, dem::CrackLog& log,
       break;
     if (ls.force_filtered < 0.5 * r.peak_force)
       continue;
-    const double mean = 0.5 * (ls.force_top_filtered + ls.force_bottom_filtered);
-    if (mean > 0.0)
-      q.force_balance_error_max =
-          std::max(q.force_balance_error_max,
-                   std::abs(ls.force_top_filtered - ls.force_bottom_filtered) / mean);
+    q.force_balance_error_max =
+        std::max(q.force_balance_error_max,
+                 platen_imbalance(ls.force_top_filtered, ls.force_bottom_filtered));
     q.unbalanced_ratio_mean += ls.unbalanced_ratio;
     if (ls.strain > 0.0)
       q.kinetic_to_strain_max = std::max(q.kinetic_to_strain_max, ls.kinetic / ls.strain);
@@ -681,15 +676,7 @@ void write_platen_outputs(const std::filesystem::path& dir, const PlatenTestResu
       h.append(b);
     }
   }
-  std::string csv = "x_m,y_m,nx,ny,type,step,time_s\n";
-  char buf[256];
-  for (const auto& e : log.events()) {
-    std::snprintf(buf, sizeof buf, "%.9g,%.9g,%.6g,%.6g,%s,%lld,%.9g\n", e.x, e.y, e.nx, e.ny,
-                  std::string(dem::crack_mode_name(e.mode)).c_str(), static_cast<long long>(e.step),
-                  e.time);
-    csv += buf;
-  }
-  write_file_atomically(dir / "cracks.csv", csv);
+  write_file_atomically(dir / "cracks.csv", crack_table_csv(log));
   write_results_h5(dir / "results.h5", r, log, meta);
   if (!vtk)
     return;

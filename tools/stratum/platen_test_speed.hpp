@@ -20,7 +20,17 @@
 // start breaking at 7-61 % of the peak closure, so a disc saves only 4-7 % of its steps; the
 // default stays "constant".
 
+#include <cmath>
+
 namespace stratum::driver {
+
+/// Platen force imbalance |F_top - F_bot| / ((F_top + F_bot) / 2) of two (moving-average) platen
+/// forces, 0 while their mean is not positive (spec §1.6 check 1): the speed rule's gate and the
+/// quasi-static monitor of the loading test.
+inline double platen_imbalance(double f_top, double f_bottom) {
+  const double mean = 0.5 * (f_top + f_bottom);
+  return mean > 0.0 ? std::abs(f_top - f_bottom) / mean : 0.0;
+}
 
 /// Case values of the speed rule (loading.platen_speed_control, loading.platen_velocity,
 /// loading.platen_velocity_max, loading.ramp_travel, monitor.balance_tolerance).

@@ -39,6 +39,7 @@
 // "40 m" for the paper's region at its minimum size (≈ 2.8e5 particles at this uniform grading;
 // the paper's count implies a graded region, spec §5.7).
 #include "atomic_file.hpp"
+#include "crack_table.hpp"
 #include "dem_vtk.hpp"
 #include "grid_vtk.hpp"
 #include "json_writer.hpp"
@@ -831,18 +832,10 @@ int run(Case& c, const RunOptions& options) {
     write_file_atomically(out / "damage_by_sector.csv", f.str());
   }
   {
-    // Every crack of the run (the Brazilian specimens' cracks.csv format); step >=
+    // Every crack of the run (the Brazilian specimens' cracks.csv, crack_table.hpp); step >=
     // excavation_start_step (summary.json) are the excavation's. Lets the damage metrics be
     // recomputed, e.g. with another estimator.
-    std::string csv = "x_m,y_m,nx,ny,type,step,time_s\n";
-    char buf[256];
-    for (const auto& e : log.events()) {
-      std::snprintf(buf, sizeof buf, "%.9g,%.9g,%.6g,%.6g,%s,%lld,%.9g\n", e.x, e.y, e.nx, e.ny,
-                    std::string(dem::crack_mode_name(e.mode)).c_str(),
-                    static_cast<long long>(e.step), e.time);
-      csv += buf;
-    }
-    write_file_atomically(out / "cracks.csv", csv);
+    write_file_atomically(out / "cracks.csv", crack_table_csv(log));
   }
   if (in.output_interval == 0 || final_cycles % static_cast<std::uint64_t>(in.output_interval) != 0)
     snapshot(); // the final state (unless the loop just wrote it)
@@ -890,18 +883,16 @@ int run(Case& c, const RunOptions& options) {
       .field("final_ratio", ratio)
       .field("final_dem_ratio", system.dem_ratio())
       .field("final_grid_ratio", system.grid_ratio());
-  if (std::isfinite(orientation))
-    j.field("damage_orientation_deg", orientation);
-  else
-    j.key("damage_orientation_deg").null(); // fewer than 3 cracks: no principal axis
-  if (std::isfinite(orientation_spread))
-    j.field("damage_orientation_spread_deg", orientation_spread);
-  else
-    j.key("damage_orientation_spread_deg").null();
-  if (std::isfinite(orientation_all))
-    j.field("damage_orientation_all_deg", orientation_all);
-  else
-    j.key("damage_orientation_all_deg").null();
+  // null where fewer than 3 cracks give no principal axis (tunnel_damage_axis.hpp returns NaN).
+  auto axis_field = [&j](const char* name, double v) {
+    if (std::isfinite(v))
+      j.field(name, v);
+    else
+      j.key(name).null();
+  };
+  axis_field("damage_orientation_deg", orientation);
+  axis_field("damage_orientation_spread_deg", orientation_spread);
+  axis_field("damage_orientation_all_deg", orientation_all);
   j.field("damage_depth_m_by_sector", depth);
   j.key("n_cracks_by_type").begin_object();
   for (std::size_t m = 0; m < dem::n_crack_modes; ++m)
