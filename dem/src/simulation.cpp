@@ -10,6 +10,7 @@
 #include <limits>
 #include <numbers>
 #include <sstream>
+#include <stdexcept>
 #include <unordered_map>
 
 #ifdef _OPENMP
@@ -382,6 +383,17 @@ void SimulationCore::layout_(const std::vector<ContactPairs*>& views) {
   // A wall contact's force is stored as the force on the particle, i.e. the particle is piece 2.
   for (std::size_t k = 0; k < wall_.i.size(); ++k)
     gather_entry_[fill2[wall_.i[k]]++] = 2 * std::uint32_t(n_pair_contacts_ + k) + 1;
+  // Wall contacts by particle block, each block's in contact order.
+  const std::size_t n_blocks = (n + particle_block_ - 1) / particle_block_;
+  wall_block_start_.assign(n_blocks + 1, 0);
+  for (std::size_t k = 0; k < wall_.i.size(); ++k)
+    ++wall_block_start_[wall_.i[k] / particle_block_ + 1];
+  for (std::size_t b = 1; b <= n_blocks; ++b)
+    wall_block_start_[b] += wall_block_start_[b - 1];
+  wall_block_entry_.resize(wall_.i.size());
+  std::vector<std::uint32_t> fill_block(wall_block_start_.begin(), wall_block_start_.end() - 1);
+  for (std::size_t k = 0; k < wall_.i.size(); ++k)
+    wall_block_entry_[fill_block[wall_.i[k] / particle_block_]++] = std::uint32_t(k);
   layout_dirty_ = false;
 }
 
@@ -479,68 +491,75 @@ void SimulationCore::update_timestep_() {
 
 void SimulationCore::compute_wall_forces_(const UpdateContext& ctx, BatchEnergy& energy,
                                           double dt) {
-  const ParticleStore& p = particles_;
-  const std::size_t n_wall = wall_.i.size();
   // 1. Every contact's force, stiffness and its terms of the walls' sums, in parallel (the
-  // frame, velocity and force of a wall contact cost ~4x a ball-ball contact's; serial, they were
-  // 3.5 % of a 2-thread benchmark step, docs/benchmarks.md). terms: radial force, work, strain,
-  // friction.
+  // frame, velocity and force of a wall contact cost ~4x a ball-ball contact's). step() does
+  // this in the particle pass instead (walls_pending_, integrate_).
+  const std::size_t n_wall = wall_.i.size();
   wall_terms_.resize(4 * n_wall);
 #pragma omp parallel for num_threads(ctx.n_threads) schedule(static) if (n_wall > 64)
-  for (std::size_t k = 0; k < n_wall; ++k) {
-    const std::size_t g = n_pair_contacts_ + k;
-    const std::uint32_t i = wall_.i[k];
-    const std::size_t w = wall_.wall[k];
-    const Wall& wall = walls_[w];
-    double qx, qy, nx, ny, gap;
-    double* cf = cf_.data() + 4 * g;
-    double* terms = wall_terms_.data() + 4 * k;
-    cf[0] = cf[1] = cf[2] = cf[3] = 0.0;
-    wall_.stiffness[k] = 0.0; // 0 = not touching (the sums below skip it)
-    if (!wall_frame(walls_, w, p.x[i], p.y[i], p.radius[i], qx, qy, nx, ny, gap) || gap >= 0.0) {
-      wall_.shear_force[k] = 0.0;
-      continue;
-    }
-    double ux, uy;
-    walls_.velocity_at(w, qx, qy, ux, uy);
-    // Piece 1 = a virtual disk of radius r behind the wall point q, moving with the wall; piece 2 =
-    // the particle. make_frame then gives the wall normal, the same gap and the mid-overlap contact
-    // point x_p - (r + gap/2) n, as for ball-ball contacts (§2.2). The disk spins with the wall
-    // (omega = 0 except for end-velocity segments, spec §4.3), and its centre q - r n moves at
-    // u(q) + omega x (-r n) = u(q) - r omega t, so that its material point at q moves at u(q).
-    const double r = p.radius[i];
-    const double om = walls_.angular_velocity(w);
-    const double v1x = ux + r * om * ny, v1y = uy - r * om * nx;
-    const PairKinematics kin{p.x[i] - (2.0 * r + gap) * nx,
-                             p.y[i] - (2.0 * r + gap) * ny,
-                             v1x,
-                             v1y,
-                             om,
-                             r,
-                             p.x[i],
-                             p.y[i],
-                             p.vx[i],
-                             p.vy[i],
-                             p.omega[i],
-                             r};
-    const double kn = wall.contact.wall_normal_stiffness();
-    double strain = 0.0, friction = 0.0;
-    const double ks = kn / wall.contact.stiffness_ratio;
-    const ContactForce f = linear_contact_force(kin, kn, ks, 1.0 / ks, wall.contact.friction, dt,
-                                                wall_.shear_force[k], true, strain, friction);
-    cf[0] = f.fx, cf[1] = f.fy, cf[3] = f.m2;
-    wall_.px[k] = qx, wall_.py[k] = qy;
-    wall_.stiffness[k] = kn + ks;
-    terms[0] = f.fx * nx + f.fy * ny;
-    // Work of the wall on the particle over this step: the power the virtual disk gives to the
-    // contact, F (on the particle) . v_1 - M_1 omega (= F . v_wall for a wall that does not spin).
-    // (Power of the force of time t over the step it drives: the step's dt_, as in the kinetic
-    // energy of integrate_ and the coupler's P dt; the increment above used the last step's dt.)
-    terms[1] = (f.fx * v1x + f.fy * v1y - f.m1 * om) * dt_;
-    terms[2] = strain;
-    terms[3] = friction;
+  for (std::size_t k = 0; k < n_wall; ++k)
+    wall_contact_force_(k, dt);
+  sum_wall_forces_(energy);
+}
+
+void SimulationCore::wall_contact_force_(std::size_t k, double dt) {
+  const ParticleStore& p = particles_;
+  const std::size_t g = n_pair_contacts_ + k;
+  const std::uint32_t i = wall_.i[k];
+  const std::size_t w = wall_.wall[k];
+  const Wall& wall = walls_[w];
+  double qx, qy, nx, ny, gap;
+  double* cf = cf_.data() + 4 * g;
+  double* terms = wall_terms_.data() + 4 * k;
+  cf[0] = cf[1] = cf[2] = cf[3] = 0.0;
+  wall_.stiffness[k] = 0.0; // 0 = not touching (sum_wall_forces_ skips it)
+  if (!wall_frame(walls_, w, p.x[i], p.y[i], p.radius[i], qx, qy, nx, ny, gap) || gap >= 0.0) {
+    wall_.shear_force[k] = 0.0;
+    return;
   }
-  // 2. The walls' sums in contact order: a fixed order for any thread count.
+  double ux, uy;
+  walls_.velocity_at(w, qx, qy, ux, uy);
+  // Piece 1 = a virtual disk of radius r behind the wall point q, moving with the wall; piece 2 =
+  // the particle. make_frame then gives the wall normal, the same gap and the mid-overlap contact
+  // point x_p - (r + gap/2) n, as for ball-ball contacts (§2.2). The disk spins with the wall
+  // (omega = 0 except for end-velocity segments, spec §4.3), and its centre q - r n moves at
+  // u(q) + omega x (-r n) = u(q) - r omega t, so that its material point at q moves at u(q).
+  const double r = p.radius[i];
+  const double om = walls_.angular_velocity(w);
+  const double v1x = ux + r * om * ny, v1y = uy - r * om * nx;
+  const PairKinematics kin{p.x[i] - (2.0 * r + gap) * nx,
+                           p.y[i] - (2.0 * r + gap) * ny,
+                           v1x,
+                           v1y,
+                           om,
+                           r,
+                           p.x[i],
+                           p.y[i],
+                           p.vx[i],
+                           p.vy[i],
+                           p.omega[i],
+                           r};
+  const double kn = wall.contact.wall_normal_stiffness();
+  double strain = 0.0, friction = 0.0;
+  const double ks = kn / wall.contact.stiffness_ratio;
+  const ContactForce f = linear_contact_force(kin, kn, ks, 1.0 / ks, wall.contact.friction, dt,
+                                              wall_.shear_force[k], true, strain, friction);
+  cf[0] = f.fx, cf[1] = f.fy, cf[3] = f.m2;
+  wall_.px[k] = qx, wall_.py[k] = qy;
+  wall_.stiffness[k] = kn + ks;
+  terms[0] = f.fx * nx + f.fy * ny;
+  // Work of the wall on the particle over this step: the power the virtual disk gives to the
+  // contact, F (on the particle) . v_1 - M_1 omega (= F . v_wall for a wall that does not spin).
+  // (Power of the force of time t over the step it drives: the step's dt_, as in the kinetic
+  // energy of integrate_ and the coupler's P dt; the increment above used the last step's dt.)
+  terms[1] = (f.fx * v1x + f.fy * v1y - f.m1 * om) * dt_;
+  terms[2] = strain;
+  terms[3] = friction;
+}
+
+void SimulationCore::sum_wall_forces_(BatchEnergy& energy) {
+  const std::size_t n_wall = wall_.i.size();
+  // In contact order: a fixed order for any thread count.
   for (std::size_t w = 0; w < walls_.size(); ++w) {
     Wall& wall = walls_[w];
     wall.force_x = wall.force_y = wall.radial_force = 0.0;
@@ -565,6 +584,12 @@ void SimulationCore::compute_wall_forces_(const UpdateContext& ctx, BatchEnergy&
   }
   energy.strain += strain_sum;
   energy.friction += friction_sum;
+}
+
+void SimulationCore::finish_contact_energy_(const BatchEnergy& total, bool snapshot) {
+  step_friction_ = total.friction;
+  if (snapshot)
+    energy_.strain = total.strain;
 }
 
 void SimulationCore::gather_() {
@@ -639,13 +664,24 @@ void SimulationCore::integrate_(bool gather) {
     };
     gather ? with_gather.template operator()<true>() : with_gather.template operator()<false>();
   };
+  // Fixed blocks, partial sums added in block order: bitwise the same for any thread count.
+  // A block of 256 is small enough to balance 2 threads (fixed: deterministic).
+  constexpr std::size_t block = particle_block_;
+  const std::size_t n_blocks = (n + block - 1) / block;
+  const bool walls = walls_pending_;
+  walls_pending_ = false;
+  if (walls) {
+    wall_terms_.resize(4 * wall_.i.size());
+    if (wall_block_start_.size() != n_blocks + 1 || wall_block_entry_.size() != wall_.i.size())
+      throw std::logic_error("simulation: wall contacts by block out of date (layout_ not run)");
+  }
   std::array<double, 5> sums{};
   {
-    // Fixed blocks, partial sums added in block order: bitwise the same for any thread count.
-    constexpr std::size_t block = 256; // small enough to balance 2 threads (fixed: deterministic)
-    const std::size_t n_blocks = (n + block - 1) / block;
     part_.resize(n_blocks);
     for_each_block(n_blocks, settings_.n_threads, &integrate_split_, [&](std::size_t b) {
+      if (walls) // before the gather reads them; the same values as compute_wall_forces_
+        for (std::uint32_t e = wall_block_start_[b]; e < wall_block_start_[b + 1]; ++e)
+          wall_contact_force_(wall_block_entry_[e], pending_dt_);
       detail::IntegrationSums acc;
       run_block(b * block, std::min(n, (b + 1) * block), acc);
       part_[b] = {acc.kinetic, acc.damping, acc.work, acc.bad, acc.disp2};
@@ -657,6 +693,12 @@ void SimulationCore::integrate_(bool gather) {
       sums[3] = std::min(sums[3], a[3]);
       sums[4] = std::max(sums[4], a[4]);
     }
+  }
+  if (walls) {
+    // In the order of update_contacts_(true): the walls' terms after the batches' energies, the
+    // boundary work before the particles'.
+    sum_wall_forces_(pending_energy_);
+    finish_contact_energy_(pending_energy_, pending_snapshot_);
   }
   max_disp2_ = sums[4];
   if (snapshot || !track)

@@ -207,9 +207,17 @@ protected:
   /// Ball-wall contacts; dt is the timestep of the contact increments (the last step's dt, see
   /// update_contacts_).
   void compute_wall_forces_(const UpdateContext& ctx, BatchEnergy& energy, double dt);
+  /// Wall contact k: its force (cf_), stiffness, wall point and terms of the walls' sums.
+  void wall_contact_force_(std::size_t k, double dt);
+  /// The walls' forces and the wall contacts' energy terms, summed in contact order.
+  void sum_wall_forces_(BatchEnergy& energy);
+  /// The step's contact energies once the wall contacts are in (step_friction_, snapshot strain).
+  void finish_contact_energy_(const BatchEnergy& total, bool snapshot);
   void gather_();
   /// Leapfrog with local damping; with gather = true it first sums each particle's contact forces
-  /// (the same fixed order as gather_), fusing the two passes over the particles.
+  /// (the same fixed order as gather_), fusing the two passes over the particles. With
+  /// walls_pending_ (set by update_contacts_(false)) each block first computes the wall contacts
+  /// of its particles, so the thread that owns a particle also computes its wall contacts.
   void integrate_(bool gather);
   void finish_step_();
   UpdateContext context_() const;
@@ -245,7 +253,17 @@ protected:
     std::vector<double> shear_force;
     std::vector<double> px, py, stiffness; ///< wall point and k_n + k_s of the last update
   } wall_;
-  std::vector<double> wall_terms_;       ///< per wall contact: radial force, work, strain, friction
+  std::vector<double> wall_terms_; ///< per wall contact: radial force, work, strain, friction
+  // Wall contacts by particle block of the particle pass (CSR over blocks, layout_): a wall
+  // contact's force depends on its particle and the wall only, so the block that integrates the
+  // particle computes it, on the thread whose cache holds the particle (computed apart, on either
+  // thread, it took 15 us of a 210 us 2-thread step at 10,000 disks; docs/benchmarks.md).
+  static constexpr std::size_t particle_block_ = 256; ///< particles per block of the particle pass
+  std::vector<std::uint32_t> wall_block_start_, wall_block_entry_;
+  bool walls_pending_ = false; ///< step(): the wall contacts are computed in the particle pass
+  BatchEnergy pending_energy_; ///< the batches' energies until the wall contacts are added
+  double pending_dt_ = 0.0;    ///< their increments' dt
+  bool pending_snapshot_ = false;
   ThreadSplit integrate_split_;          ///< block balance of the particle pass (scheduling only)
   std::vector<ThreadSplit> batch_split_; ///< block balance of each batch's update
 
@@ -332,8 +350,8 @@ public:
     energy_snapshot_ = energy_snapshot;
     for (auto& h : pre_hooks_)
       h(*this);
-    update_contacts_();
-    integrate_(true); // gathers each particle's contact forces, then advances it
+    update_contacts_(false); // wall contacts: in the particle pass
+    integrate_(true);        // gathers each particle's contact forces, then advances it
     apply_erasures_();
     finish_step_();
     for (auto& h : post_hooks_)
@@ -411,7 +429,7 @@ public:
   }
 
 private:
-  void update_contacts_() {
+  void update_contacts_(bool with_walls = true) {
     if (!started_) {
       linear().model.validate("linear");
       prepare_first_step_();
@@ -450,10 +468,15 @@ private:
       total.strain += e.strain;
       total.friction += e.friction;
     });
-    compute_wall_forces_(ctx, total, dt_inc);
-    step_friction_ = total.friction;
-    if (ctx.energy_snapshot)
-      energy_.strain = total.strain;
+    if (with_walls) {
+      compute_wall_forces_(ctx, total, dt_inc);
+      finish_contact_energy_(total, ctx.energy_snapshot);
+      return;
+    }
+    walls_pending_ = true;
+    pending_energy_ = total;
+    pending_dt_ = dt_inc;
+    pending_snapshot_ = ctx.energy_snapshot;
   }
 
   template <class B, class First, class... Rest> static constexpr std::uint32_t index_of_() {
