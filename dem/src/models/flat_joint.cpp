@@ -2,6 +2,8 @@
 
 #include "stratum/dem/parameter_check.hpp"
 
+#include "../lanes.hpp"
+
 #include <array>
 #include <cmath>
 #include <numbers>
@@ -145,11 +147,175 @@ int FlatJointModel::n_bonded_elements(std::size_t c) const {
   return n;
 }
 
+template <bool track_energy, bool track_strain>
+bool FlatJointModel::update_one_(std::size_t c, const ParticleStore& p, std::uint32_t a,
+                                 std::uint32_t b, double dt, double erase_gap_ratio,
+                                 std::uint8_t* erase, double* out, std::vector<BondBreak>& breaks,
+                                 double& strain, double& dissipated) {
+  const PairKinematics k = pair_kinematics(p, a, b);
+  const ContactForce f = update<track_energy, track_strain>(c, k, dt, breaks, strain, dissipated);
+  double* o = out + 4 * c;
+  o[0] = f.fx, o[1] = f.fy, o[2] = f.m1, o[3] = f.m2;
+  if (erase_gap_ratio >= 0.0) {
+    const double dx = k.x2 - k.x1, dy = k.y2 - k.y1;
+    const double reach = k.r1 + k.r2 + std::max(erase_gap_ratio, 0.5) * std::min(k.r1, k.r2);
+    if (dx * dx + dy * dy > reach * reach && !is_bonded(c)) {
+      erase[c] = 1;
+      return true;
+    }
+  }
+  return false;
+}
+
+// N_r = 2, two contacts per instruction (lanes.hpp) for the contacts whose two elements are both
+// bonded (most of a specimen before it cracks), update() for the others.
+//
+// Pass 1 takes the all-bonded contacts of a chunk in pairs and does update()'s arithmetic lane by
+// lane in the same order, so forces and history are bitwise update()'s. A lane whose contact
+// leaves the elastic path (an element reaches its tensile or shear strength, or a non-finite shear
+// force) stores nothing and is left to pass 2. Pass 2 runs update() on the remaining contacts in
+// contact order, so the breaks keep their order and the energy lost is summed in update()'s
+// order: an elastic bonded element's term, ½ (F_s,trial² − F_s²)/(k_s w) with F_s = F_s,trial, is
+// +0 exactly, and adding +0 leaves the sum (which starts at +0 and adds no negative terms)
+// bitwise unchanged, so pass 1 need not add it. All-bonded contacts are never erased.
+template <bool track_energy>
+bool FlatJointModel::update_two_lanes_(std::size_t begin, std::size_t end, const ParticleStore& p,
+                                       const std::uint32_t* __restrict i1,
+                                       const std::uint32_t* __restrict i2, double dt,
+                                       double erase_gap_ratio, std::uint8_t* erase, double* out,
+                                       std::vector<BondBreak>& breaks, double& dissipated) {
+  using lanes::v2d;
+  using lanes::v2m;
+  const double* __restrict px = p.x.data();
+  const double* __restrict py = p.y.data();
+  const double* __restrict pvx = p.vx.data();
+  const double* __restrict pvy = p.vy.data();
+  const double* __restrict pw = p.omega.data();
+  const double* __restrict pr = p.radius.data();
+  const double* __restrict prb = rbar_.data();
+  const double* __restrict pkn = kn_.data();
+  const double* __restrict psc = sigma_c_.data();
+  const double* __restrict pcoh = coh_.data();
+  const double* __restrict pgref = g_ref_.data();
+  // Not restrict: pass 2 updates the same arrays through the members.
+  double* pthb = theta_b_.data();
+  double* pfs = fs_.data();
+  const FlatJointElementState* pst = state_.data();
+  const double inv_nr = inv_nr_, inv_kappa = inv_kappa_, tan_phi = tan_phi_;
+  const v2d zero{0.0, 0.0};
+  // |F_s,trial| below this: its square is finite, so the elastic energy term above is +0.
+  const v2d finite_square{1e150, 1e150};
+  constexpr auto bonded = FlatJointElementState::bonded;
+  constexpr std::size_t chunk = 256;
+  double unused_strain = 0.0;
+  bool any_erase = false;
+  for (std::size_t cb = begin; cb < end; cb += chunk) {
+    const std::size_t ce = std::min(end, cb + chunk);
+    std::array<std::uint32_t, chunk> list;  // pass 1: all-bonded contacts of the chunk
+    std::array<std::uint8_t, chunk> done{}; // stored by pass 1
+    std::size_t n_list = 0;
+    for (std::size_t c = cb; c < ce; ++c) {
+      list[n_list] = static_cast<std::uint32_t>(c);
+      n_list += (pst[2 * c] == bonded) & (pst[2 * c + 1] == bonded);
+    }
+    for (std::size_t k = 0; k < n_list; k += 2) {
+      const std::size_t c = list[k], d = list[k + 1 < n_list ? k + 1 : k]; // odd tail: c twice
+      const std::uint32_t a0 = i1[c], a1 = i1[d], b0 = i2[c], b1 = i2[d];
+      const v2d x1 = lanes::load(px, a0, a1), y1 = lanes::load(py, a0, a1);
+      const v2d x2 = lanes::load(px, b0, b1), y2 = lanes::load(py, b0, b1);
+      const v2d r1 = lanes::load(pr, a0, a1), r2 = lanes::load(pr, b0, b1);
+      // make_frame
+      const v2d dx = x2 - x1, dy = y2 - y1;
+      const v2d dist = lanes::sqrt(dx * dx + dy * dy);
+      const v2d inv = lanes::select(dist > zero, 1.0 / dist, zero);
+      const v2d nx = dx * inv, ny = dy * inv; // t = (-ny, nx)
+      const v2d gap = dist - (r1 + r2);
+      const v2d s = r1 + 0.5 * gap;
+      const v2d xc = x1 + s * nx, yc = y1 + s * ny;
+      // relative_contact_velocity
+      const v2d r1x = xc - x1, r1y = yc - y1, r2x = xc - x2, r2y = yc - y2;
+      const v2d w1 = lanes::load(pw, a0, a1), w2 = lanes::load(pw, b0, b1);
+      const v2d v1x = lanes::load(pvx, a0, a1) - w1 * r1y;
+      const v2d v1y = lanes::load(pvy, a0, a1) + w1 * r1x;
+      const v2d v2x = lanes::load(pvx, b0, b1) - w2 * r2y;
+      const v2d v2y = lanes::load(pvy, b0, b1) + w2 * r2x;
+      const v2d ux = v2x - v1x, uy = v2y - v1y;
+      // update(): the interface and its two bonded elements (flat_joint_bonded_element)
+      const v2d dds = (ux * -ny + uy * nx) * dt;
+      const v2d thb = v2d{pthb[c], pthb[d]} + (w2 - w1) * dt;
+      const v2d gs = gap - v2d{pgref[c], pgref[d]};
+      const v2d rb{prb[c], prb[d]};
+      const v2d kn{pkn[c], pkn[d]};
+      const v2d w = 2.0 * rb * inv_nr;
+      const v2d ksw_dds = kn * inv_kappa * w * dds;
+      const v2d sc_w = v2d{psc[c], psc[d]} * w;
+      const v2d coh_w = v2d{pcoh[c], pcoh[d]} * w;
+      v2d fn_sum = zero, fs_sum = zero, mc = zero, fs_e[2];
+      v2m leaves{0, 0};
+      v2d ea = -rb + 0.0 * w; // a = -R̄ + e w, e = 0
+      for (int e = 0; e < 2; ++e) {
+        const v2d eb = ea + w;
+        const v2d we = eb - ea;
+        const v2d xe = 0.5 * (ea + eb);
+        const v2d ue = thb * xe - gs;
+        const v2d fn = kn * we * ue;
+        const v2d m = -kn * (ue * we * xe + thb * we * we * we * (1.0 / 12.0));
+        const v2d trial = v2d{pfs[2 * c + e], pfs[2 * d + e]} - ksw_dds;
+        const v2d abs_trial = lanes::abs(trial);
+        leaves |=
+            (-fn >= sc_w) | (abs_trial >= coh_w + fn * tan_phi) | ~(abs_trial < finite_square);
+        fn_sum += fn;
+        fs_sum += trial;
+        mc += m;
+        fs_e[e] = trial;
+        ea = -rb + w; // e = 1: -R̄ + 1·w
+      }
+      const v2d fx = fn_sum * nx + fs_sum * -ny;
+      const v2d fy = fn_sum * ny + fs_sum * nx;
+      const v2d m2 = r2x * fy - r2y * fx + mc;
+      const v2d m1 = -(r1x * fy - r1y * fx) - mc;
+      const std::size_t cc[2] = {c, d};
+      for (int l = 0; l < 2; ++l) {
+        if (leaves[l])
+          continue;
+        const std::size_t q = cc[l];
+        pthb[q] = thb[l];
+        pfs[2 * q] = fs_e[0][l], pfs[2 * q + 1] = fs_e[1][l];
+        double* o = out + 4 * q;
+        o[0] = fx[l], o[1] = fy[l], o[2] = m1[l], o[3] = m2[l];
+        done[q - cb] = 1;
+      }
+    }
+    for (std::size_t c = cb; c < ce; ++c)
+      if (!done[c - cb])
+        any_erase |= update_one_<track_energy, false>(
+            c, p, i1[c], i2[c], dt, erase_gap_ratio, erase, out, breaks, unused_strain, dissipated);
+  }
+  return any_erase;
+}
+
+template <bool track_energy, bool track_strain>
+bool FlatJointModel::update_contacts(std::size_t begin, std::size_t end, const ParticleStore& p,
+                                     const std::uint32_t* i1, const std::uint32_t* i2, double dt,
+                                     double erase_gap_ratio, std::uint8_t* erase, double* out,
+                                     std::vector<BondBreak>& breaks, double& strain,
+                                     double& dissipated) {
+  if (nr_ == 2 && !track_strain)
+    return update_two_lanes_<track_energy>(begin, end, p, i1, i2, dt, erase_gap_ratio, erase, out,
+                                           breaks, dissipated);
+  bool any_erase = false;
+  for (std::size_t c = begin; c < end; ++c)
+    any_erase |= update_one_<track_energy, track_strain>(c, p, i1[c], i2[c], dt, erase_gap_ratio,
+                                                         erase, out, breaks, strain, dissipated);
+  return any_erase;
+}
+
 void FlatJointBatch::update(const ParticleStore& p, double dt, const UpdateContext& ctx,
                             ForceSpan out, BatchEnergy& energy) {
   const std::size_t n = pairs.size();
   // Fixed blocks (independent of the thread count) with their own break lists and energy sums,
   // combined in block order: the results and the crack log are the same for any thread count.
+  // The block size is even, so that the two-lane loop pairs the same contacts for any split.
   constexpr std::size_t block = 1024;
   const std::size_t n_blocks = (n + block - 1) / block;
   if (block_breaks_.size() < n_blocks) {
@@ -167,23 +333,16 @@ void FlatJointBatch::update(const ParticleStore& p, double dt, const UpdateConte
     std::vector<BondBreak>& br = block_breaks_[blk];
     br.clear();
     double strain = 0.0, dissipated = 0.0;
-    const std::size_t end = std::min(n, (blk + 1) * block);
-    for (std::size_t c = blk * block; c < end; ++c) {
-      const PairKinematics k = pair_kinematics(p, i1[c], i2[c]);
-      const ContactForce f = !energy_on ? model.update<false>(c, k, dt, br, strain, dissipated)
-                             : snapshot
-                                 ? model.update<true, true>(c, k, dt, br, strain, dissipated)
-                                 : model.update<true, false>(c, k, dt, br, strain, dissipated);
-      out.store(c, f.fx, f.fy, f.m1, f.m2);
-      if (erase_ratio >= 0.0) {
-        const double dx = k.x2 - k.x1, dy = k.y2 - k.y1;
-        const double reach = k.r1 + k.r2 + std::max(erase_ratio, 0.5) * std::min(k.r1, k.r2);
-        if (dx * dx + dy * dy > reach * reach && !model.is_bonded(c)) {
-          erase[c] = 1;
-          block_erase_[blk] = 1;
-        }
-      }
-    }
+    const std::size_t begin = blk * block, end = std::min(n, (blk + 1) * block);
+    const bool erased =
+        !energy_on ? model.update_contacts<false, false>(begin, end, p, i1, i2, dt, erase_ratio,
+                                                         erase, out.data, br, strain, dissipated)
+        : snapshot ? model.update_contacts<true, true>(begin, end, p, i1, i2, dt, erase_ratio,
+                                                       erase, out.data, br, strain, dissipated)
+                   : model.update_contacts<true, false>(begin, end, p, i1, i2, dt, erase_ratio,
+                                                        erase, out.data, br, strain, dissipated);
+    if (erased)
+      block_erase_[blk] = 1;
     block_sums_[2 * blk] = strain;
     block_sums_[2 * blk + 1] = dissipated;
   }

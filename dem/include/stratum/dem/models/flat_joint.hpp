@@ -156,6 +156,17 @@ public:
     double strain = 0.0, dissipated = 0.0;
     return update<false>(c, k, dt, breaks, strain, dissipated);
   }
+  /// The batch loop (FlatJointBatch::update): update() of the contacts [begin, end), whose pairs
+  /// are (i1[c], i2[c]), with the forces stored in `out` (4 doubles per contact, ForceSpan) and,
+  /// when erase_gap_ratio >= 0, erase[c] = 1 for a contact that FlatJointBatch's deletion rule
+  /// removes (returns true if any). Bitwise the same forces, history, breaks (in contact order) and
+  /// energy sums (added in contact and element order) as update() called contact by contact; with
+  /// N_r = 2 and no state energy it runs two contacts at a time (flat_joint.cpp).
+  template <bool track_energy, bool track_strain>
+  bool update_contacts(std::size_t begin, std::size_t end, const ParticleStore& p,
+                       const std::uint32_t* i1, const std::uint32_t* i2, double dt,
+                       double erase_gap_ratio, std::uint8_t* erase, double* out,
+                       std::vector<BondBreak>& breaks, double& strain, double& dissipated);
 
   /// Spring stiffnesses for the critical timestep (spec §3.8): K_n = k_n 2R̄, K_s = k_s 2R̄,
   /// K_b = k_n (2R̄)³/12, used even when the interface is partly open (conservative).
@@ -201,6 +212,15 @@ public:
 
 private:
   void keep_first_(std::size_t n_keep);
+  template <bool track_energy, bool track_strain>
+  bool update_one_(std::size_t c, const ParticleStore& p, std::uint32_t a, std::uint32_t b,
+                   double dt, double erase_gap_ratio, std::uint8_t* erase, double* out,
+                   std::vector<BondBreak>& breaks, double& strain, double& dissipated);
+  template <bool track_energy>
+  bool update_two_lanes_(std::size_t begin, std::size_t end, const ParticleStore& p,
+                         const std::uint32_t* i1, const std::uint32_t* i2, double dt,
+                         double erase_gap_ratio, std::uint8_t* erase, double* out,
+                         std::vector<BondBreak>& breaks, double& dissipated);
 
   FlatJointParameters p_;
   int nr_;
