@@ -5,6 +5,7 @@
 #include "hdf5_output.hpp"
 #include "load_curve.hpp"
 #include "platen_test_speed.hpp"
+#include "platen_test_threads.hpp"
 #include "vtk_output.hpp"
 
 #include <algorithm>
@@ -361,6 +362,9 @@ PlatenTestResult run_platen_test(dem::RockSimulation& sim, dem::CrackLog& log,
   const double t0 = st.t0;
   std::deque<StateCapture>& levels = st.levels;
   double last_checkpoint = 0.0; // wall seconds since t_start
+  // More than one DEM thread (a disc that runs alone with run.dem_threads = 0): kept only while
+  // it is measured to be faster (platen_test_threads.hpp; the steps are the same bitwise).
+  ThreadGovernor threads(sim.settings().n_threads);
   for (std::int64_t& s = st.s;; ++s) {
     if (ck.enabled) {
       // At the start of a step the loop state is complete: a checkpoint here continues bitwise.
@@ -396,7 +400,11 @@ PlatenTestResult run_platen_test(dem::RockSimulation& sim, dem::CrackLog& log,
     // forces are the same bitwise; a row written at the stop between two samples carries the
     // energies of the last sample (it is post-peak: no quasi-static check reads it).
     const bool sample = s % L.sample_interval == 0;
+    sim.settings().n_threads = threads.threads();
+    const auto step_start = std::chrono::steady_clock::now();
     sim.step(sample);
+    threads.record(
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - step_start).count());
     const auto& wt = sim.walls()[top];
     const auto& wb = sim.walls()[bot];
     const double f_top = wt.force_y, f_bot = -wb.force_y;

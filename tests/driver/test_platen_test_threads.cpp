@@ -1,0 +1,57 @@
+// ctest-labels: unit
+// The DEM thread count of a platen test that runs alone (ThreadGovernor, platen_test_threads.hpp):
+// it keeps the count measured to be faster and tries the other one again later.
+#include "platen_test_threads.hpp"
+
+#include <doctest/doctest.h>
+
+#include <cstdint>
+
+using stratum::driver::ThreadGovernor;
+
+namespace {
+// Runs `steps` steps whose wall time is t1 on one thread and t2 on more; returns the steps run on
+// more than one thread.
+std::int64_t drive(ThreadGovernor& g, std::int64_t steps, double t1, double t2) {
+  const std::int64_t before = g.steps_parallel();
+  for (std::int64_t s = 0; s < steps; ++s)
+    g.record(g.threads() > 1 ? t2 : t1);
+  return g.steps_parallel() - before;
+}
+} // namespace
+
+TEST_CASE("one thread: no trials") {
+  ThreadGovernor g(1);
+  CHECK(g.threads() == 1);
+  CHECK(drive(g, 10000, 1e-3, 5e-4) == 0);
+  CHECK(g.threads() == 1);
+}
+
+TEST_CASE("two threads that pay are kept") {
+  ThreadGovernor g(2);
+  CHECK(g.threads() == 2);
+  const std::int64_t steps = 100000;
+  const std::int64_t parallel = drive(g, steps, 1e-3, 6e-4);
+  CHECK(g.threads() == 2);
+  // Only the trials of one thread (a window and its untimed first step each) run serially.
+  CHECK(parallel > steps * 95 / 100);
+}
+
+TEST_CASE("two threads that lose (a busy second core) are dropped, and tried again rarely") {
+  ThreadGovernor g(2);
+  const std::int64_t steps = 100000;
+  const std::int64_t parallel = drive(g, steps, 1e-3, 6e-3);
+  CHECK(g.threads() == 1);
+  // The first window and one trial per doubling interval (4000, 8000, ... steps): a few windows.
+  CHECK(parallel < 8 * (ThreadGovernor::window + 1));
+  CHECK(parallel >= ThreadGovernor::window);
+}
+
+TEST_CASE("a count that starts to pay is taken at the next trial") {
+  ThreadGovernor g(2);
+  drive(g, 20000, 1e-3, 6e-3); // busy: one thread
+  CHECK(g.threads() == 1);
+  // The second core becomes free: within one (doubled) interval the governor moves to two.
+  drive(g, 2 * ThreadGovernor::max_interval, 1e-3, 6e-4);
+  CHECK(g.threads() == 2);
+}
