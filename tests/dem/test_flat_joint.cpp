@@ -7,8 +7,10 @@
 
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <numbers>
 #include <random>
 #include <vector>
@@ -549,4 +551,80 @@ TEST_CASE("crack log: per-element and per-contact counts of flat-joint and smoot
   CHECK(log.flat_joint_fraction(true) == doctest::Approx(0.75));
   CHECK(log.flat_joint_fraction(false) == doctest::Approx(2.0 / 3.0));
   CHECK(crack_mode_name(CrackMode::smooth_joint_shear) == "sj_shear");
+}
+
+// FlatJointModel::update_contacts (the batch loop: all-bonded contacts two at a time, the others
+// through update()) against update() called contact by contact: forces, history, breaks and the
+// energy sum must be bitwise the same, for a random mix of bonded, gapped and slit contacts under
+// a random motion that breaks some elements, over several steps.
+TEST_CASE("update_contacts is bitwise update() contact by contact") {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  ParticleStore p;
+  constexpr int n = 64;
+  for (int i = 0; i < n; ++i) // a row of touching, overlapping or gapped neighbours
+    p.add(i * 2.0 * radius * (1.0 + 0.02 * u(rng)), 0.1 * radius * u(rng),
+          radius * (1.0 + 0.1 * u(rng)), 2650.0);
+  FlatJointModel batch, single;
+  std::vector<std::uint32_t> i1, i2;
+  for (std::uint32_t i = 0; i + 1 < n; ++i) {
+    for (std::uint32_t j = i + 1; j < std::min<std::uint32_t>(n, i + 3); ++j) {
+      const PairKinematics k = pair_kinematics(p, i, j);
+      const double r = u(rng);
+      const FlatJointType type = r < 0.4    ? FlatJointType::bonded
+                                 : r < 0.7  ? FlatJointType::gapped
+                                 : r < 0.85 ? FlatJointType::slit
+                                            : FlatJointType::bonded;
+      // low strengths on some contacts so that elements break during the steps
+      const double s = r > 0.85 ? 2e5 : sigma_c;
+      batch.add_contact(k, type, s, s);
+      single.add_contact(k, type, s, s);
+      i1.push_back(i);
+      i2.push_back(j);
+    }
+  }
+  const std::size_t nc = i1.size();
+  std::vector<double> out_batch(4 * nc), out_single(4 * nc);
+  std::vector<std::uint8_t> erase_batch(nc), erase_single(nc);
+  std::size_t n_breaks = 0;
+  for (int step = 0; step < 40; ++step) {
+    for (int i = 0; i < n; ++i) {
+      p.vx[i] = 0.05 * u(rng), p.vy[i] = 0.05 * u(rng), p.omega[i] = 200.0 * u(rng);
+      p.x[i] += p.vx[i] * dt * 20.0, p.y[i] += p.vy[i] * dt * 20.0;
+    }
+    std::vector<BondBreak> br_batch, br_single;
+    double strain_b = 0.0, diss_b = 0.0, strain_s = 0.0, diss_s = 0.0;
+    batch.update_contacts<true, false>(0, nc, p, i1.data(), i2.data(), dt, 0.3, erase_batch.data(),
+                                       out_batch.data(), br_batch, strain_b, diss_b);
+    for (std::size_t c = 0; c < nc; ++c) {
+      const PairKinematics k = pair_kinematics(p, i1[c], i2[c]);
+      const ContactForce f = single.update<true, false>(c, k, dt, br_single, strain_s, diss_s);
+      out_single[4 * c] = f.fx, out_single[4 * c + 1] = f.fy;
+      out_single[4 * c + 2] = f.m1, out_single[4 * c + 3] = f.m2;
+      const double dx = k.x2 - k.x1, dy = k.y2 - k.y1;
+      const double reach = k.r1 + k.r2 + 0.5 * std::min(k.r1, k.r2);
+      if (dx * dx + dy * dy > reach * reach && !single.is_bonded(c))
+        erase_single[c] = 1;
+    }
+    CHECK(std::memcmp(out_batch.data(), out_single.data(), out_batch.size() * sizeof(double)) == 0);
+    CHECK(erase_batch == erase_single);
+    CHECK(std::memcmp(&diss_b, &diss_s, sizeof(double)) == 0);
+    REQUIRE(br_batch.size() == br_single.size());
+    for (std::size_t b = 0; b < br_batch.size(); ++b) {
+      CHECK(br_batch[b].contact == br_single[b].contact);
+      CHECK(br_batch[b].element == br_single[b].element);
+      CHECK(br_batch[b].mode == br_single[b].mode);
+    }
+    n_breaks += br_batch.size();
+    for (std::size_t c = 0; c < nc; ++c) {
+      const double tb = batch.bend_rotation(c), ts = single.bend_rotation(c);
+      CHECK(std::memcmp(&tb, &ts, sizeof(double)) == 0);
+      for (int e = 0; e < 2; ++e) {
+        CHECK(batch.element_state(c, e) == single.element_state(c, e));
+        const double a = batch.element_shear_force(c, e), b = single.element_shear_force(c, e);
+        CHECK(std::memcmp(&a, &b, sizeof(double)) == 0);
+      }
+    }
+  }
+  CHECK(n_breaks > 0); // the rare path was exercised
 }

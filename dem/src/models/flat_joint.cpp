@@ -310,6 +310,16 @@ bool FlatJointModel::update_contacts(std::size_t begin, std::size_t end, const P
   return any_erase;
 }
 
+template bool FlatJointModel::update_contacts<false, false>(
+    std::size_t, std::size_t, const ParticleStore&, const std::uint32_t*, const std::uint32_t*,
+    double, double, std::uint8_t*, double*, std::vector<BondBreak>&, double&, double&);
+template bool FlatJointModel::update_contacts<true, false>(
+    std::size_t, std::size_t, const ParticleStore&, const std::uint32_t*, const std::uint32_t*,
+    double, double, std::uint8_t*, double*, std::vector<BondBreak>&, double&, double&);
+template bool FlatJointModel::update_contacts<true, true>(
+    std::size_t, std::size_t, const ParticleStore&, const std::uint32_t*, const std::uint32_t*,
+    double, double, std::uint8_t*, double*, std::vector<BondBreak>&, double&, double&);
+
 void FlatJointBatch::update(const ParticleStore& p, double dt, const UpdateContext& ctx,
                             ForceSpan out, BatchEnergy& energy) {
   const std::size_t n = pairs.size();
