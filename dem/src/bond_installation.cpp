@@ -272,6 +272,76 @@ InheritedForceCounts inherit_contact_forces(RockSimulation& sim, const LinearCon
   return counts;
 }
 
+std::size_t install_unbonded_smooth_joints(RockSimulation& sim, const std::vector<JointSet>& sets,
+                                           double gap_ratio) {
+  for (const JointSet& s : sets)
+    s.validate();
+  require_non_negative("smooth_joint installation gap_ratio [-]", gap_ratio);
+  SmoothJointBatch& sj = sim.batch<SmoothJointBatch>();
+  sj.joint_sets = sets;
+  sj.erase_gap_ratio = gap_ratio;
+  use_rock_new_pair_policy(sim);
+  if (sets.empty())
+    return 0;
+  const LinearContactForces before = record_linear_contact_forces(sim);
+  const ParticleStore& p = sim.particles();
+  const double kn = sj.model.parameters().normal_stiffness;
+  const double mu = sj.model.parameters().friction_coefficient;
+  std::size_t n = 0;
+  for (const InstallationPair& pr : find_installation_pairs(p, gap_ratio)) {
+    const std::uint32_t a = p.index_of(pr.id1), b = p.index_of(pr.id2);
+    const auto cross = find_joint_crossing(sets, p.x[a], p.y[a], p.x[b], p.y[b]);
+    if (!cross)
+      continue;
+    const PairKinematics kin = pair_kinematics(p, a, b);
+    const std::uint32_t slot = sim.install_contact<SmoothJointBatch>(pr.id1, pr.id2);
+    sj.model.set_installation(slot, kin, cross->nx, cross->ny, false);
+    ++n;
+    const auto it = before.by_pair.find(make_pair_key(pr.id1, pr.id2));
+    if (it == before.by_pair.end())
+      continue; // open: the joint starts open by its gap
+    // The linear contact's force on id2 in the joint frame (n̂_j from 1 to 2, t̂_j = k̂ × n̂_j).
+    const ContactFrame f = make_frame(kin);
+    const double fx = it->second.normal * f.nx + it->second.shear * f.tx;
+    const double fy = it->second.normal * f.ny + it->second.shear * f.ty;
+    const double njx = sj.model.joint_normal_x(slot), njy = sj.model.joint_normal_y(slot);
+    const double fn_j = std::max(0.0, fx * njx + fy * njy);
+    const double fs_j = std::clamp(-fx * njy + fy * njx, -mu * fn_j, mu * fn_j);
+    sj.model.set_history(slot, fn_j / (kn * sj.model.area(slot)), fs_j);
+  }
+  return n;
+}
+
+SmoothJointHistory record_unbonded_smooth_joints(const RockSimulation& sim) {
+  SmoothJointHistory h;
+  const SmoothJointBatch& sj = sim.batch<SmoothJointBatch>();
+  for (std::size_t c = 0; c < sj.pairs.size(); ++c) {
+    if (sj.model.is_bonded(c) || !(sj.model.closure(c) > 0.0))
+      continue;
+    h.by_pair[sj.pairs.key(c)] = {sj.model.closure(c), sj.model.shear_force(c),
+                                  sj.model.joint_normal_x(c), sj.model.joint_normal_y(c)};
+  }
+  return h;
+}
+
+std::size_t restore_smooth_joint_history(RockSimulation& sim, const SmoothJointHistory& h) {
+  SmoothJointBatch& sj = sim.batch<SmoothJointBatch>();
+  std::size_t n = 0;
+  for (std::size_t c = 0; c < sj.pairs.size(); ++c) {
+    if (!sj.model.is_bonded(c))
+      continue;
+    const auto it = h.by_pair.find(sj.pairs.key(c));
+    // The same plane gives the same oriented normal (set_installation orients it from 1 to 2).
+    if (it == h.by_pair.end() ||
+        std::abs(sj.model.joint_normal_x(c) * it->second.nx +
+                 sj.model.joint_normal_y(c) * it->second.ny - 1.0) > 1e-9)
+      continue;
+    sj.model.set_history(c, it->second.closure, it->second.shear);
+    ++n;
+  }
+  return n;
+}
+
 std::unique_ptr<RockSimulation> build_rock_specimen(const Packing& packing,
                                                     const RockSpecimenParameters& rp,
                                                     GenesisReport& report) {

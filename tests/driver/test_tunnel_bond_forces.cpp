@@ -137,3 +137,37 @@ TEST_CASE("inherit_contact_forces without the smooth joints: released loads clos
   CHECK(released > 0.1 * f_scale); // the stress-free joints really drop their contacts' forces
   CHECK(err < 1e-6 * f_scale);
 }
+
+// stress.layer_contacts = "smooth_joint": the layer contacts of the unbonded packing become
+// unbonded smooth joints, and the bonded joints that replace them take over their closure and
+// shear force, so the bonding leaves every particle's resultant as it was.
+TEST_CASE("unbonded layer joints: the bonded joints carry what the unbonded ones carried") {
+  auto sim = loaded_assembly();
+  JointSet js;
+  js.angle = 0.5;
+  js.spacing = 0.08;
+  const std::size_t n = install_unbonded_smooth_joints(*sim, {js}, 0.3);
+  REQUIRE(n > 20);
+  const auto& sjb = sim->batch<SmoothJointBatch>();
+  for (std::size_t c = 0; c < sjb.pairs.size(); ++c)
+    CHECK(sjb.model.state(c) == SmoothJointState::unbonded);
+  sim->run(20); // the joints' histories move on from the inherited state
+  const LinearContactForces before_contacts = record_linear_contact_forces(*sim);
+  const SmoothJointHistory sj_before = record_unbonded_smooth_joints(*sim);
+  CHECK(sj_before.by_pair.size() > 20);
+  const Resultants before = resultants_at_rest(*sim);
+  FlatJointInstallation inst;
+  InstallationCounts ic = install_flat_joints(*sim, inst);
+  install_smooth_joints(*sim, {js}, inst.gap_ratio, ic);
+  CHECK(restore_smooth_joint_history(*sim, sj_before) == sj_before.by_pair.size());
+  const InheritedForceCounts h = inherit_contact_forces(*sim, before_contacts);
+  CHECK(h.n_smooth_joints == 0); // no layer contact is linear any more
+  const Resultants after = resultants_at_rest(*sim);
+  double err = 0.0;
+  for (std::size_t k = 0; k < before.fx.size(); ++k)
+    err = std::max({err, std::abs(after.fx[k] - before.fx[k]), std::abs(after.fy[k] - before.fy[k]),
+                    std::abs(after.m[k] - before.m[k]) / 0.01});
+  const double f_scale = scale(before);
+  INFO("largest resultant " << f_scale << " N/m, largest change " << err);
+  CHECK(err < 1e-6 * f_scale);
+}

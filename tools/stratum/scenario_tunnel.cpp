@@ -106,6 +106,11 @@ struct TunnelInputs {
   std::string bond_forces = "transfer";
   std::int64_t bond_transfer_steps = 5000; ///< stress.bond_transfer_steps ("transfer")
   bool bond_calm = true; ///< stress.bond_calm: velocities zeroed when the bonds go in
+  /// stress.layer_contacts (bonds at the in-situ stress, layered rock): the law of the contacts
+  /// across the layers while the unbonded packing is loaded: "linear" (as the matrix) or
+  /// "smooth_joint" (unbonded smooth joints, dem::install_unbonded_smooth_joints; the bonded SJs
+  /// take over their closure and shear at the bonding)
+  std::string layer_contacts = "linear";
   double install_tolerance = 0.01;
   double max_wall_velocity = 0.2;
   double grid_size = 80.0;
@@ -163,8 +168,10 @@ TunnelInputs read_inputs(Case& c) {
   in.bond_forces = c.string("stress.bond_forces", "transfer", {"transfer", "inherit", "zero"});
   in.bond_transfer_steps = c.integer("stress.bond_transfer_steps", 5000, 1, 100'000'000);
   in.bond_calm = c.boolean("stress.bond_calm", true);
+  in.layer_contacts = c.string("stress.layer_contacts", "linear", {"linear", "smooth_joint"});
   if (in.bonding == "seating")
-    for (const char* k : {"stress.bond_forces", "stress.bond_transfer_steps", "stress.bond_calm"})
+    for (const char* k : {"stress.bond_forces", "stress.bond_transfer_steps", "stress.bond_calm",
+                          "stress.layer_contacts"})
       if (c.has(k))
         c.fail(k, "applies to bonds installed at the in-situ stress (stress.bonding = "
                   "\"in_situ\"); the seating bonds are installed on the packing at rest");
@@ -557,6 +564,25 @@ int run(Case& c, const RunOptions& options) {
                                rp.installation.smooth_joint_bond_gapped_pairs);
     dem::use_rock_new_pair_policy(sim);
   }
+  // stress.layer_contacts = "smooth_joint": the layer contacts of the unbonded packing obey the
+  // joint's residual law while it is loaded (a restart in the installation restores the joints
+  // from the checkpoint; their batch settings and the new-pair policy are not state).
+  const bool layer_sj = bond_in_situ && in.layered && in.layer_contacts == "smooth_joint";
+  std::size_t n_unbonded_layer_joints = 0;
+  ck.track("installation/unbonded_layer_joints", n_unbonded_layer_joints);
+  if (layer_sj && ck.phase() == TunnelPhase::installation) {
+    if (ck.resumed()) {
+      auto& sjb = sim.batch<dem::SmoothJointBatch>();
+      sjb.joint_sets = rp.joint_sets;
+      sjb.erase_gap_ratio = rp.installation.gap_ratio;
+      dem::use_rock_new_pair_policy(sim);
+    } else {
+      n_unbonded_layer_joints =
+          dem::install_unbonded_smooth_joints(sim, rp.joint_sets, rp.installation.gap_ratio);
+      say("layer contacts as unbonded smooth joints during the loading: " +
+          std::to_string(n_unbonded_layer_joints));
+    }
+  }
   ck.attach(sim, log, TunnelCheckpoint::Servo{servo.box(), servo.ring()});
   ck.track("installation/steps", install_steps);
   ck.track("bonds/n_flat_joints", rep.n_flat_joints);
@@ -614,10 +640,16 @@ int run(Case& c, const RunOptions& options) {
       std::fill(q.omega.begin(), q.omega.end(), 0.0);
     }
     const dem::LinearContactForces before = dem::record_linear_contact_forces(sim);
+    const dem::SmoothJointHistory sj_before =
+        layer_sj ? dem::record_unbonded_smooth_joints(sim) : dem::SmoothJointHistory{};
     dem::InstallationCounts ic = dem::install_flat_joints(sim, rp.installation);
     dem::install_smooth_joints(sim, rp.joint_sets, rp.installation.gap_ratio, ic,
                                rp.installation.smooth_joint_bond_gapped_pairs);
     dem::use_rock_new_pair_policy(sim);
+    if (layer_sj) // the bonded joints carry what the unbonded ones did
+      say("bonded layer joints take over the unbonded joints' load: " +
+          std::to_string(dem::restore_smooth_joint_history(sim, sj_before)) + " of " +
+          std::to_string(sj_before.by_pair.size()) + " closed");
     if (in.bond_forces != "zero") {
       dem::InheritedForceCounts h =
           dem::inherit_contact_forces(sim, before, in.bond_forces == "inherit");
@@ -1040,6 +1072,8 @@ int run(Case& c, const RunOptions& options) {
       .field("install_cracks", install_cracks)
       .field("bonding", in.bonding)
       .field("bond_forces", bond_in_situ ? in.bond_forces : std::string("none"))
+      .field("layer_contacts", layer_sj ? in.layer_contacts : std::string("linear"))
+      .field("unbonded_layer_joints", n_unbonded_layer_joints)
       .field("bond_transfer_steps", bond_in_situ && in.bond_forces == "transfer"
                                         ? in.bond_transfer_steps
                                         : std::int64_t{0})

@@ -139,6 +139,32 @@ struct InheritedForceCounts {
 InheritedForceCounts inherit_contact_forces(RockSimulation& sim, const LinearContactForces& forces,
                                             bool smooth_joints = true);
 
+/// The layers as unbonded smooth joints before the bonding (the tunnel's stress.layer_contacts =
+/// "smooth_joint"): the assembly is loaded with its layer contacts obeying the joint's residual
+/// law (no tension, Coulomb sliding along the plane at μ_sj F_n), so it reaches the in-situ stress
+/// in a state the layers can carry. Every pair within gap_ratio·min(R) whose centre segment
+/// crosses a plane of `sets` becomes an unbonded SJ (replacing its linear contact) that takes over
+/// that contact's force resolved in the joint frame (δ_n = max(F·n̂_j, 0) / (k̄_n A), F_s = F·t̂_j
+/// capped at μ_sj of that normal force); the sets go to the SJ batch and the new-pair policy is
+/// use_rock_new_pair_policy's. Returns the number of joints installed.
+std::size_t install_unbonded_smooth_joints(RockSimulation& sim, const std::vector<JointSet>& sets,
+                                           double gap_ratio);
+
+/// Closure, shear force and joint normal of every closed (δ_n > 0) unbonded smooth joint, by pair;
+/// recorded before the bonds replace them.
+struct SmoothJointHistory {
+  struct Entry {
+    double closure = 0.0, shear = 0.0, nx = 0.0, ny = 0.0;
+  };
+  std::unordered_map<PairKey, Entry> by_pair;
+};
+SmoothJointHistory record_unbonded_smooth_joints(const RockSimulation& sim);
+
+/// Bonded smooth joints of the pairs in `h` (same joint normal) take over the recorded closure and
+/// shear force, so each carries exactly what the unbonded joint it replaces carried (the assembly
+/// stays in equilibrium). Returns the number of joints set.
+std::size_t restore_smooth_joint_history(RockSimulation& sim, const SmoothJointHistory& h);
+
 /// Everything build_rock_specimen needs besides the packing.
 struct RockSpecimenParameters {
   LinearModel particle_contact{30e9, 2.5, 0.5}; ///< new contacts ([P] Table 2 "particle")
