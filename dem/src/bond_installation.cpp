@@ -315,30 +315,43 @@ std::size_t install_unbonded_smooth_joints(RockSimulation& sim, const std::vecto
 SmoothJointHistory record_unbonded_smooth_joints(const RockSimulation& sim) {
   SmoothJointHistory h;
   const SmoothJointBatch& sj = sim.batch<SmoothJointBatch>();
+  const ParticleStore& p = sim.particles();
+  const double kn = sj.model.parameters().normal_stiffness;
   for (std::size_t c = 0; c < sj.pairs.size(); ++c) {
     if (sj.model.is_bonded(c) || !(sj.model.closure(c) > 0.0))
       continue;
-    h.by_pair[sj.pairs.key(c)] = {sj.model.closure(c), sj.model.shear_force(c),
-                                  sj.model.joint_normal_x(c), sj.model.joint_normal_y(c)};
+    const double njx = sj.model.joint_normal_x(c), njy = sj.model.joint_normal_y(c);
+    // Force on id2: F_n n̂_j + F_s t̂_j (t̂_j = k̂ × n̂_j), F_n = k̄_n A δ_n.
+    const double fn = kn * sj.model.area(c) * sj.model.closure(c), fs = sj.model.shear_force(c);
+    const double fx = fn * njx - fs * njy, fy = fn * njy + fs * njx;
+    const ContactFrame f =
+        make_frame(pair_kinematics(p, p.index_of(sj.pairs.id1[c]), p.index_of(sj.pairs.id2[c])));
+    h.by_pair[sj.pairs.key(c)] = {
+        sj.model.closure(c), fs, njx, njy, {fx * f.nx + fy * f.ny, fx * f.tx + fy * f.ty}};
   }
   return h;
 }
 
-std::size_t restore_smooth_joint_history(RockSimulation& sim, const SmoothJointHistory& h) {
+std::size_t restore_smooth_joint_history(RockSimulation& sim, const SmoothJointHistory& h,
+                                         LinearContactForces& forces) {
   SmoothJointBatch& sj = sim.batch<SmoothJointBatch>();
   std::size_t n = 0;
+  std::unordered_map<PairKey, bool> restored;
   for (std::size_t c = 0; c < sj.pairs.size(); ++c) {
     if (!sj.model.is_bonded(c))
       continue;
     const auto it = h.by_pair.find(sj.pairs.key(c));
     // The same plane gives the same oriented normal (set_installation orients it from 1 to 2).
-    if (it == h.by_pair.end() ||
-        std::abs(sj.model.joint_normal_x(c) * it->second.nx +
-                 sj.model.joint_normal_y(c) * it->second.ny - 1.0) > 1e-9)
+    if (it == h.by_pair.end() || std::abs(sj.model.joint_normal_x(c) * it->second.nx +
+                                          sj.model.joint_normal_y(c) * it->second.ny - 1.0) > 1e-9)
       continue;
     sj.model.set_history(c, it->second.closure, it->second.shear);
+    restored[it->first] = true;
     ++n;
   }
+  for (const auto& [key, e] : h.by_pair)
+    if (!restored.contains(key))
+      forces.by_pair[key] = e.contact_frame;
   return n;
 }
 

@@ -152,14 +152,14 @@ TEST_CASE("unbonded layer joints: the bonded joints carry what the unbonded ones
   for (std::size_t c = 0; c < sjb.pairs.size(); ++c)
     CHECK(sjb.model.state(c) == SmoothJointState::unbonded);
   sim->run(20); // the joints' histories move on from the inherited state
-  const LinearContactForces before_contacts = record_linear_contact_forces(*sim);
+  LinearContactForces before_contacts = record_linear_contact_forces(*sim);
   const SmoothJointHistory sj_before = record_unbonded_smooth_joints(*sim);
   CHECK(sj_before.by_pair.size() > 20);
   const Resultants before = resultants_at_rest(*sim);
   FlatJointInstallation inst;
   InstallationCounts ic = install_flat_joints(*sim, inst);
   install_smooth_joints(*sim, {js}, inst.gap_ratio, ic);
-  CHECK(restore_smooth_joint_history(*sim, sj_before) == sj_before.by_pair.size());
+  CHECK(restore_smooth_joint_history(*sim, sj_before, before_contacts) == sj_before.by_pair.size());
   const InheritedForceCounts h = inherit_contact_forces(*sim, before_contacts);
   CHECK(h.n_smooth_joints == 0); // no layer contact is linear any more
   const Resultants after = resultants_at_rest(*sim);

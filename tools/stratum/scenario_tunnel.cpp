@@ -639,7 +639,7 @@ int run(Case& c, const RunOptions& options) {
       std::fill(q.vy.begin(), q.vy.end(), 0.0);
       std::fill(q.omega.begin(), q.omega.end(), 0.0);
     }
-    const dem::LinearContactForces before = dem::record_linear_contact_forces(sim);
+    dem::LinearContactForces before = dem::record_linear_contact_forces(sim);
     const dem::SmoothJointHistory sj_before =
         layer_sj ? dem::record_unbonded_smooth_joints(sim) : dem::SmoothJointHistory{};
     dem::InstallationCounts ic = dem::install_flat_joints(sim, rp.installation);
@@ -648,7 +648,7 @@ int run(Case& c, const RunOptions& options) {
     dem::use_rock_new_pair_policy(sim);
     if (layer_sj) // the bonded joints carry what the unbonded ones did
       say("bonded layer joints take over the unbonded joints' load: " +
-          std::to_string(dem::restore_smooth_joint_history(sim, sj_before)) + " of " +
+          std::to_string(dem::restore_smooth_joint_history(sim, sj_before, before)) + " of " +
           std::to_string(sj_before.by_pair.size()) + " closed");
     if (in.bond_forces != "zero") {
       dem::InheritedForceCounts h =

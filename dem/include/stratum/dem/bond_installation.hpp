@@ -150,11 +150,13 @@ InheritedForceCounts inherit_contact_forces(RockSimulation& sim, const LinearCon
 std::size_t install_unbonded_smooth_joints(RockSimulation& sim, const std::vector<JointSet>& sets,
                                            double gap_ratio);
 
-/// Closure, shear force and joint normal of every closed (δ_n > 0) unbonded smooth joint, by pair;
-/// recorded before the bonds replace them.
+/// Closure, shear force and joint normal of every closed (δ_n > 0) unbonded smooth joint, by pair,
+/// and its force in the contact frame of the current positions (as record_linear_contact_forces
+/// gives a linear contact's); recorded before the bonds replace them.
 struct SmoothJointHistory {
   struct Entry {
     double closure = 0.0, shear = 0.0, nx = 0.0, ny = 0.0;
+    LinearContactForces::Force contact_frame;
   };
   std::unordered_map<PairKey, Entry> by_pair;
 };
@@ -162,8 +164,11 @@ SmoothJointHistory record_unbonded_smooth_joints(const RockSimulation& sim);
 
 /// Bonded smooth joints of the pairs in `h` (same joint normal) take over the recorded closure and
 /// shear force, so each carries exactly what the unbonded joint it replaces carried (the assembly
-/// stays in equilibrium). Returns the number of joints set.
-std::size_t restore_smooth_joint_history(RockSimulation& sim, const SmoothJointHistory& h);
+/// stays in equilibrium). The pairs whose bond is not such a joint (a flat joint now: the centres
+/// no longer straddle the plane; or another plane) have their force added to `forces`, for
+/// inherit_contact_forces as a linear contact's. Returns the number of joints set.
+std::size_t restore_smooth_joint_history(RockSimulation& sim, const SmoothJointHistory& h,
+                                         LinearContactForces& forces);
 
 /// Everything build_rock_specimen needs besides the packing.
 struct RockSpecimenParameters {
