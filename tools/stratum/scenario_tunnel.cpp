@@ -566,7 +566,10 @@ int run(Case& c, const RunOptions& options) {
   }
   // stress.layer_contacts = "smooth_joint": the layer contacts of the unbonded packing obey the
   // joint's residual law while it is loaded (a restart in the installation restores the joints
-  // from the checkpoint; their batch settings and the new-pair policy are not state).
+  // from the checkpoint; their batch settings and the new-pair policy are not state). Measured
+  // (θ = 45°, λ = 0.5, 5.8 cm, docs/tunnel_validation.md §8.2): worse than the default "linear",
+  // 614 installation cracks against 137 (the layers creep, the servo ends at stress.max_steps,
+  // and 547 of the breaks follow the bonding within 100 steps); kept as a documented variant.
   const bool layer_sj = bond_in_situ && in.layered && in.layer_contacts == "smooth_joint";
   std::size_t n_unbonded_layer_joints = 0;
   ck.track("installation/unbonded_layer_joints", n_unbonded_layer_joints);
