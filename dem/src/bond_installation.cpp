@@ -272,6 +272,33 @@ InheritedForceCounts inherit_contact_forces(RockSimulation& sim, const LinearCon
   return counts;
 }
 
+OverstressedJoints count_overstressed_smooth_joints(const RockSimulation& sim,
+                                                    const LinearContactForces& forces) {
+  OverstressedJoints out;
+  const ParticleStore& p = sim.particles();
+  const SmoothJointBatch& sj = sim.batch<SmoothJointBatch>();
+  const SmoothJointParameters& q = sj.model.parameters();
+  const double tan_phi = std::tan(q.friction_angle);
+  for (std::size_t c = 0; c < sj.pairs.size(); ++c) {
+    const auto it = forces.by_pair.find(sj.pairs.key(c));
+    if (it == forces.by_pair.end() || !sj.model.is_bonded(c))
+      continue;
+    ++out.n_loaded;
+    const ContactFrame f =
+        make_frame(pair_kinematics(p, p.index_of(sj.pairs.id1[c]), p.index_of(sj.pairs.id2[c])));
+    const double fx = it->second.normal * f.nx + it->second.shear * f.tx;
+    const double fy = it->second.normal * f.ny + it->second.shear * f.ty;
+    const double njx = sj.model.joint_normal_x(c), njy = sj.model.joint_normal_y(c);
+    const double a = sj.model.area(c);
+    const double fn = fx * njx + fy * njy, fs = -fx * njy + fy * njx;
+    if (fn <= -q.tensile_strength * a)
+      ++out.n_tension;
+    else if (std::abs(fs) >= (q.cohesion + (fn / a) * tan_phi) * a)
+      ++out.n_shear;
+  }
+  return out;
+}
+
 std::size_t install_unbonded_smooth_joints(RockSimulation& sim, const std::vector<JointSet>& sets,
                                            double gap_ratio) {
   for (const JointSet& s : sets)

@@ -5,6 +5,7 @@
 // the smooth joints (the tunnel's "transfer") the released loads plus the bonds' forces are.
 #include "stratum/dem/bond_installation.hpp"
 #include "stratum/dem/box_packing.hpp"
+#include "stratum/dem/crack_log.hpp"
 
 #include <doctest/doctest.h>
 
@@ -170,4 +171,32 @@ TEST_CASE("unbonded layer joints: the bonded joints carry what the unbonded ones
   const double f_scale = scale(before);
   INFO("largest resultant " << f_scale << " N/m, largest change " << err);
   CHECK(err < 1e-6 * f_scale);
+}
+
+// dem::count_overstressed_smooth_joints predicts the joints that break at the first step when
+// they inherit their contacts' forces (the same break tests), so the tunnel's installation
+// diagnostic counts the in-situ state's overstress exactly. Weak joints, so that some break.
+TEST_CASE("count_overstressed_smooth_joints: the joints that break when they inherit the force") {
+  auto sim = loaded_assembly();
+  SmoothJointParameters sj = sim->batch<SmoothJointBatch>().model.parameters();
+  sj.tensile_strength = 1e6, sj.cohesion = 2e6, sj.friction_angle = 0.2;
+  sim->batch<SmoothJointBatch>().model = SmoothJointModel(sj);
+  const LinearContactForces before_contacts = record_linear_contact_forces(*sim);
+  install_bonds(*sim);
+  const OverstressedJoints o = count_overstressed_smooth_joints(*sim, before_contacts);
+  CHECK(o.n_loaded > 20);
+  REQUIRE(o.n_tension + o.n_shear > 0);
+  CHECK(o.n_tension + o.n_shear < o.n_loaded);
+  inherit_contact_forces(*sim, before_contacts);
+  CrackLog log;
+  sim->batch<SmoothJointBatch>().crack_log = &log;
+  resultants_at_rest(*sim); // one step at rest: the inherited forces against the strengths
+  std::size_t n_t = 0, n_s = 0;
+  for (const auto& e : log.events()) {
+    n_t += e.mode == CrackMode::smooth_joint_tension ? 1 : 0;
+    n_s += e.mode == CrackMode::smooth_joint_shear ? 1 : 0;
+  }
+  INFO("predicted " << o.n_tension << " / " << o.n_shear << ", broke " << n_t << " / " << n_s);
+  CHECK(n_t == o.n_tension);
+  CHECK(n_s == o.n_shear);
 }

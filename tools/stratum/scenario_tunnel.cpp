@@ -631,6 +631,11 @@ int run(Case& c, const RunOptions& options) {
   ck.track("bonds/cracks_before", cracks_before_bonding);
   std::size_t n_touching_at_bonding = 0;
   ck.track("bonds/n_touching", n_touching_at_bonding);
+  // The joints that would be over their strength with the force of the contact they replace
+  // (dem::count_overstressed_smooth_joints; docs/tunnel_validation.md §8.2).
+  dem::OverstressedJoints overstressed;
+  std::array<std::int64_t, 3> overstressed_saved{};
+  ck.track("bonds/overstressed", overstressed_saved);
   std::vector<double> released_fx, released_fy, released_m;
   ck.track("bonds/released_fx", released_fx);
   ck.track("bonds/released_fy", released_fy);
@@ -649,6 +654,11 @@ int run(Case& c, const RunOptions& options) {
     dem::install_smooth_joints(sim, rp.joint_sets, rp.installation.gap_ratio, ic,
                                rp.installation.smooth_joint_bond_gapped_pairs);
     dem::use_rock_new_pair_policy(sim);
+    overstressed = dem::count_overstressed_smooth_joints(sim, before);
+    say("smooth joints over their strength with their contact's force: " +
+        std::to_string(overstressed.n_tension) + " in tension, " +
+        std::to_string(overstressed.n_shear) + " in shear, of " +
+        std::to_string(overstressed.n_loaded) + " loaded");
     if (layer_sj) // the bonded joints carry what the unbonded ones did
       say("bonded layer joints take over the unbonded joints' load: " +
           std::to_string(dem::restore_smooth_joint_history(sim, sj_before, before)) + " of " +
@@ -664,6 +674,9 @@ int run(Case& c, const RunOptions& options) {
         released_m = std::move(h.released_moment);
       }
     }
+    overstressed_saved = {static_cast<std::int64_t>(overstressed.n_loaded),
+                          static_cast<std::int64_t>(overstressed.n_tension),
+                          static_cast<std::int64_t>(overstressed.n_shear)};
     n_touching_at_bonding = ic.n_touching;
     rep.n_flat_joints = ic.n_flat_joints, rep.n_bonded = ic.n_bonded;
     rep.n_gapped = ic.n_gapped, rep.n_slit = ic.n_slit;
@@ -1077,6 +1090,8 @@ int run(Case& c, const RunOptions& options) {
       .field("bond_forces", bond_in_situ ? in.bond_forces : std::string("none"))
       .field("layer_contacts", layer_sj ? in.layer_contacts : std::string("linear"))
       .field("unbonded_layer_joints", n_unbonded_layer_joints)
+      .field("overstressed_joints_at_bonding",
+             std::span<const std::int64_t>(overstressed_saved.data(), overstressed_saved.size()))
       .field("bond_transfer_steps", bond_in_situ && in.bond_forces == "transfer"
                                         ? in.bond_transfer_steps
                                         : std::int64_t{0})

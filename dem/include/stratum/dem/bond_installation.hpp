@@ -139,6 +139,18 @@ struct InheritedForceCounts {
 InheritedForceCounts inherit_contact_forces(RockSimulation& sim, const LinearContactForces& forces,
                                             bool smooth_joints = true);
 
+/// How many bonded smooth joints would be over their strength if they carried the force of the
+/// linear contact they replace (`forces`, recorded before the installation), resolved in the joint
+/// frame: tension F·n̂_j ≤ −σ_c A, or shear |F·t̂_j| ≥ (c_b + (F·n̂_j / A) tan φ_b) A (the bonded
+/// joint's break tests). A diagnostic of the in-situ state (the tunnel's installation cracks);
+/// changes nothing.
+struct OverstressedJoints {
+  std::size_t n_loaded = 0; ///< bonded SJs whose pair carried a force
+  std::size_t n_tension = 0, n_shear = 0;
+};
+OverstressedJoints count_overstressed_smooth_joints(const RockSimulation& sim,
+                                                    const LinearContactForces& forces);
+
 /// The layers as unbonded smooth joints before the bonding (the tunnel's stress.layer_contacts =
 /// "smooth_joint"): the assembly is loaded with its layer contacts obeying the joint's residual
 /// law (no tension, Coulomb sliding along the plane at μ_sj F_n), so it reaches the in-situ stress
