@@ -106,6 +106,11 @@ struct TunnelInputs {
   std::string bond_forces = "transfer";
   std::int64_t bond_transfer_steps = 5000; ///< stress.bond_transfer_steps ("transfer")
   bool bond_calm = true; ///< stress.bond_calm: velocities zeroed when the bonds go in
+  /// stress.layer_contacts (bonds at the in-situ stress, layered rock): the law of the contacts
+  /// across the layers while the unbonded packing is loaded: "linear" (as the matrix) or
+  /// "smooth_joint" (unbonded smooth joints, dem::install_unbonded_smooth_joints; the bonded SJs
+  /// take over their closure and shear at the bonding)
+  std::string layer_contacts = "linear";
   double install_tolerance = 0.01;
   double max_wall_velocity = 0.2;
   double grid_size = 80.0;
@@ -163,8 +168,10 @@ TunnelInputs read_inputs(Case& c) {
   in.bond_forces = c.string("stress.bond_forces", "transfer", {"transfer", "inherit", "zero"});
   in.bond_transfer_steps = c.integer("stress.bond_transfer_steps", 5000, 1, 100'000'000);
   in.bond_calm = c.boolean("stress.bond_calm", true);
+  in.layer_contacts = c.string("stress.layer_contacts", "linear", {"linear", "smooth_joint"});
   if (in.bonding == "seating")
-    for (const char* k : {"stress.bond_forces", "stress.bond_transfer_steps", "stress.bond_calm"})
+    for (const char* k : {"stress.bond_forces", "stress.bond_transfer_steps", "stress.bond_calm",
+                          "stress.layer_contacts"})
       if (c.has(k))
         c.fail(k, "applies to bonds installed at the in-situ stress (stress.bonding = "
                   "\"in_situ\"); the seating bonds are installed on the packing at rest");
@@ -557,6 +564,28 @@ int run(Case& c, const RunOptions& options) {
                                rp.installation.smooth_joint_bond_gapped_pairs);
     dem::use_rock_new_pair_policy(sim);
   }
+  // stress.layer_contacts = "smooth_joint": the layer contacts of the unbonded packing obey the
+  // joint's residual law while it is loaded (a restart in the installation restores the joints
+  // from the checkpoint; their batch settings and the new-pair policy are not state). Measured
+  // (θ = 45°, λ = 0.5, 5.8 cm, docs/tunnel_validation.md §8.2): worse than the default "linear",
+  // 614 installation cracks against 137 (the layers creep, the servo ends at stress.max_steps,
+  // and 547 of the breaks follow the bonding within 100 steps); kept as a documented variant.
+  const bool layer_sj = bond_in_situ && in.layered && in.layer_contacts == "smooth_joint";
+  std::size_t n_unbonded_layer_joints = 0;
+  ck.track("installation/unbonded_layer_joints", n_unbonded_layer_joints);
+  if (layer_sj && ck.phase() == TunnelPhase::installation) {
+    if (ck.resumed()) {
+      auto& sjb = sim.batch<dem::SmoothJointBatch>();
+      sjb.joint_sets = rp.joint_sets;
+      sjb.erase_gap_ratio = rp.installation.gap_ratio;
+      dem::use_rock_new_pair_policy(sim);
+    } else {
+      n_unbonded_layer_joints =
+          dem::install_unbonded_smooth_joints(sim, rp.joint_sets, rp.installation.gap_ratio);
+      say("layer contacts as unbonded smooth joints during the loading: " +
+          std::to_string(n_unbonded_layer_joints));
+    }
+  }
   ck.attach(sim, log, TunnelCheckpoint::Servo{servo.box(), servo.ring()});
   ck.track("installation/steps", install_steps);
   ck.track("bonds/n_flat_joints", rep.n_flat_joints);
@@ -602,6 +631,11 @@ int run(Case& c, const RunOptions& options) {
   ck.track("bonds/cracks_before", cracks_before_bonding);
   std::size_t n_touching_at_bonding = 0;
   ck.track("bonds/n_touching", n_touching_at_bonding);
+  // The joints that would be over their strength with the force of the contact they replace
+  // (dem::count_overstressed_smooth_joints; docs/tunnel_validation.md §8.2).
+  dem::OverstressedJoints overstressed;
+  std::array<std::int64_t, 3> overstressed_saved{};
+  ck.track("bonds/overstressed", overstressed_saved);
   std::vector<double> released_fx, released_fy, released_m;
   ck.track("bonds/released_fx", released_fx);
   ck.track("bonds/released_fy", released_fy);
@@ -613,11 +647,22 @@ int run(Case& c, const RunOptions& options) {
       std::fill(q.vy.begin(), q.vy.end(), 0.0);
       std::fill(q.omega.begin(), q.omega.end(), 0.0);
     }
-    const dem::LinearContactForces before = dem::record_linear_contact_forces(sim);
+    dem::LinearContactForces before = dem::record_linear_contact_forces(sim);
+    const dem::SmoothJointHistory sj_before =
+        layer_sj ? dem::record_unbonded_smooth_joints(sim) : dem::SmoothJointHistory{};
     dem::InstallationCounts ic = dem::install_flat_joints(sim, rp.installation);
     dem::install_smooth_joints(sim, rp.joint_sets, rp.installation.gap_ratio, ic,
                                rp.installation.smooth_joint_bond_gapped_pairs);
     dem::use_rock_new_pair_policy(sim);
+    overstressed = dem::count_overstressed_smooth_joints(sim, before);
+    say("smooth joints over their strength with their contact's force: " +
+        std::to_string(overstressed.n_tension) + " in tension, " +
+        std::to_string(overstressed.n_shear) + " in shear, of " +
+        std::to_string(overstressed.n_loaded) + " loaded");
+    if (layer_sj) // the bonded joints carry what the unbonded ones did
+      say("bonded layer joints take over the unbonded joints' load: " +
+          std::to_string(dem::restore_smooth_joint_history(sim, sj_before, before)) + " of " +
+          std::to_string(sj_before.by_pair.size()) + " closed");
     if (in.bond_forces != "zero") {
       dem::InheritedForceCounts h =
           dem::inherit_contact_forces(sim, before, in.bond_forces == "inherit");
@@ -629,6 +674,9 @@ int run(Case& c, const RunOptions& options) {
         released_m = std::move(h.released_moment);
       }
     }
+    overstressed_saved = {static_cast<std::int64_t>(overstressed.n_loaded),
+                          static_cast<std::int64_t>(overstressed.n_tension),
+                          static_cast<std::int64_t>(overstressed.n_shear)};
     n_touching_at_bonding = ic.n_touching;
     rep.n_flat_joints = ic.n_flat_joints, rep.n_bonded = ic.n_bonded;
     rep.n_gapped = ic.n_gapped, rep.n_slit = ic.n_slit;
@@ -1040,6 +1088,10 @@ int run(Case& c, const RunOptions& options) {
       .field("install_cracks", install_cracks)
       .field("bonding", in.bonding)
       .field("bond_forces", bond_in_situ ? in.bond_forces : std::string("none"))
+      .field("layer_contacts", layer_sj ? in.layer_contacts : std::string("linear"))
+      .field("unbonded_layer_joints", n_unbonded_layer_joints)
+      .field("overstressed_joints_at_bonding",
+             std::span<const std::int64_t>(overstressed_saved.data(), overstressed_saved.size()))
       .field("bond_transfer_steps", bond_in_situ && in.bond_forces == "transfer"
                                         ? in.bond_transfer_steps
                                         : std::int64_t{0})

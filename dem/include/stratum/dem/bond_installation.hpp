@@ -139,6 +139,49 @@ struct InheritedForceCounts {
 InheritedForceCounts inherit_contact_forces(RockSimulation& sim, const LinearContactForces& forces,
                                             bool smooth_joints = true);
 
+/// How many bonded smooth joints would be over their strength if they carried the force of the
+/// linear contact they replace (`forces`, recorded before the installation), resolved in the joint
+/// frame: tension F·n̂_j ≤ −σ_c A, or shear |F·t̂_j| ≥ (c_b + (F·n̂_j / A) tan φ_b) A (the bonded
+/// joint's break tests). A diagnostic of the in-situ state (the tunnel's installation cracks);
+/// changes nothing.
+struct OverstressedJoints {
+  std::size_t n_loaded = 0; ///< bonded SJs whose pair carried a force
+  std::size_t n_tension = 0, n_shear = 0;
+};
+OverstressedJoints count_overstressed_smooth_joints(const RockSimulation& sim,
+                                                    const LinearContactForces& forces);
+
+/// The layers as unbonded smooth joints before the bonding (the tunnel's stress.layer_contacts =
+/// "smooth_joint"): the assembly is loaded with its layer contacts obeying the joint's residual
+/// law (no tension, Coulomb sliding along the plane at μ_sj F_n), so it reaches the in-situ stress
+/// in a state the layers can carry. Every pair within gap_ratio·min(R) whose centre segment
+/// crosses a plane of `sets` becomes an unbonded SJ (replacing its linear contact) that takes over
+/// that contact's force resolved in the joint frame (δ_n = max(F·n̂_j, 0) / (k̄_n A), F_s = F·t̂_j
+/// capped at μ_sj of that normal force); the sets go to the SJ batch and the new-pair policy is
+/// use_rock_new_pair_policy's. Returns the number of joints installed.
+std::size_t install_unbonded_smooth_joints(RockSimulation& sim, const std::vector<JointSet>& sets,
+                                           double gap_ratio);
+
+/// Closure, shear force and joint normal of every closed (δ_n > 0) unbonded smooth joint, by pair,
+/// and its force in the contact frame of the current positions (as record_linear_contact_forces
+/// gives a linear contact's); recorded before the bonds replace them.
+struct SmoothJointHistory {
+  struct Entry {
+    double closure = 0.0, shear = 0.0, nx = 0.0, ny = 0.0;
+    LinearContactForces::Force contact_frame;
+  };
+  std::unordered_map<PairKey, Entry> by_pair;
+};
+SmoothJointHistory record_unbonded_smooth_joints(const RockSimulation& sim);
+
+/// Bonded smooth joints of the pairs in `h` (same joint normal) take over the recorded closure and
+/// shear force, so each carries exactly what the unbonded joint it replaces carried (the assembly
+/// stays in equilibrium). The pairs whose bond is not such a joint (a flat joint now: the centres
+/// no longer straddle the plane; or another plane) have their force added to `forces`, for
+/// inherit_contact_forces as a linear contact's. Returns the number of joints set.
+std::size_t restore_smooth_joint_history(RockSimulation& sim, const SmoothJointHistory& h,
+                                         LinearContactForces& forces);
+
 /// Everything build_rock_specimen needs besides the packing.
 struct RockSpecimenParameters {
   LinearModel particle_contact{30e9, 2.5, 0.5}; ///< new contacts ([P] Table 2 "particle")
