@@ -11,7 +11,6 @@
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
-#include <unordered_map>
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -301,22 +300,56 @@ bool wall_frame(const WallSet& walls, std::size_t w, double px, double py, doubl
 } // namespace
 
 void SimulationCore::rebuild_wall_contacts_() {
-  std::unordered_map<std::uint64_t, double> history;
+  // History by (wall, stable id), sorted for a binary search (wall contacts are few).
+  std::vector<std::pair<std::uint64_t, double>> history(wall_.i.size());
   for (std::size_t k = 0; k < wall_.i.size(); ++k)
-    history[(std::uint64_t(wall_.wall[k]) << 32) | wall_.id[k]] = wall_.shear_force[k];
-  WallContacts next;
+    history[k] = {(std::uint64_t(wall_.wall[k]) << 32) | wall_.id[k], wall_.shear_force[k]};
+  std::sort(history.begin(), history.end());
   const ParticleStore& p = particles_;
-  for (std::size_t w = 0; w < walls_.size(); ++w)
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      double qx, qy, nx, ny, gap;
-      if (!wall_frame(walls_, w, p.x[i], p.y[i], p.radius[i], qx, qy, nx, ny, gap) || gap >= skin_)
-        continue;
-      next.wall.push_back(std::uint32_t(w));
-      next.i.push_back(std::uint32_t(i));
-      next.id.push_back(p.id[i]);
-      auto it = history.find((std::uint64_t(w) << 32) | p.id[i]);
-      next.shear_force.push_back(it == history.end() ? 0.0 : it->second);
+  const std::size_t n = p.size(), n_walls = walls_.size();
+  // Every (wall, particle) pair is tested (a tunnel's coupling segments times its particles: the
+  // largest serial part of its rebuilds), so each thread scans a contiguous range of particles
+  // for every wall; its hits, wall-major, are concatenated wall by wall and thread by thread,
+  // which is the (wall, particle) order of one thread.
+  const int n_threads = n * n_walls >= 65536 ? settings_.n_threads : 1;
+  std::vector<std::vector<std::uint32_t>> hits(static_cast<std::size_t>(n_threads));   // particles
+  std::vector<std::vector<std::size_t>> per_wall(static_cast<std::size_t>(n_threads)); // by wall
+#pragma omp parallel num_threads(n_threads) if (n_threads > 1)
+  {
+#ifdef _OPENMP
+    const int t = omp_get_thread_num();
+#else
+    const int t = 0;
+#endif
+    const std::size_t begin = n * std::size_t(t) / std::size_t(n_threads);
+    const std::size_t end = n * std::size_t(t + 1) / std::size_t(n_threads);
+    auto& list = hits[std::size_t(t)];
+    auto& start = per_wall[std::size_t(t)];
+    start.assign(n_walls + 1, 0);
+    for (std::size_t w = 0; w < n_walls; ++w) {
+      for (std::size_t i = begin; i < end; ++i) {
+        double qx, qy, nx, ny, gap;
+        if (wall_frame(walls_, w, p.x[i], p.y[i], p.radius[i], qx, qy, nx, ny, gap) &&
+            !(gap >= skin_)) // as before: a NaN gap is kept (and fails later, named)
+          list.push_back(std::uint32_t(i));
+      }
+      start[w + 1] = list.size();
     }
+  }
+  WallContacts next;
+  for (std::size_t w = 0; w < n_walls; ++w)
+    for (std::size_t t = 0; t < hits.size(); ++t)
+      for (std::size_t e = per_wall[t][w]; e < per_wall[t][w + 1]; ++e) {
+        const std::uint32_t i = hits[t][e];
+        next.wall.push_back(std::uint32_t(w));
+        next.i.push_back(i);
+        next.id.push_back(p.id[i]);
+        const std::uint64_t key = (std::uint64_t(w) << 32) | p.id[i];
+        const auto it = std::lower_bound(
+            history.begin(), history.end(), key,
+            [](const std::pair<std::uint64_t, double>& h, std::uint64_t k) { return h.first < k; });
+        next.shear_force.push_back(it != history.end() && it->first == key ? it->second : 0.0);
+      }
   next.px.assign(next.i.size(), 0.0);
   next.py.assign(next.i.size(), 0.0);
   next.stiffness.assign(next.i.size(), 0.0);

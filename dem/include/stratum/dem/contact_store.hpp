@@ -16,7 +16,6 @@
 #include <cstdint>
 #include <span>
 #include <string_view>
-#include <unordered_map>
 #include <vector>
 
 namespace stratum::dem {
@@ -44,24 +43,109 @@ struct PairSlot {
 /// Which batch holds each ball-ball contact, keyed by stable-id pair. Maintained by the simulation
 /// (neighbour rebuild, installation through Simulation::install_contact, erasure); consulted only
 /// at rebuilds and installations, never in the per-step force loop.
+///
+/// An open-addressing table (linear probing, backward-shift deletion, load <= 1/2): a neighbour
+/// rebuild looks up every candidate pair, and std::unordered_map's node per entry made that the
+/// largest serial part of a rebuild (1.7 ms of 4-5 ms at 10,000 disks, docs/benchmarks.md
+/// "Session 8"). A pointer from find() is valid until the next set() or erase().
 class PairRegistry {
 public:
   const PairSlot* find(PairKey k) const {
-    auto it = map_.find(k);
-    return it == map_.end() ? nullptr : &it->second;
+    const std::size_t h = locate_(k);
+    return h == npos_ ? nullptr : &table_[h].slot;
   }
-  void set(PairKey k, PairSlot s) { map_[k] = s; }
-  void erase(PairKey k) { map_.erase(k); }
-  std::size_t size() const { return map_.size(); }
-  void clear() { map_.clear(); }
-  void reserve(std::size_t n) { map_.reserve(n); }
+  PairSlot* find(PairKey k) {
+    const std::size_t h = locate_(k);
+    return h == npos_ ? nullptr : &table_[h].slot;
+  }
+  void set(PairKey k, PairSlot s) {
+    if (2 * (size_ + 1) > table_.size())
+      rehash_(std::max<std::size_t>(16, 2 * table_.size()));
+    std::size_t h = home_(k);
+    while (table_[h].key != empty_ && table_[h].key != k)
+      h = (h + 1) & mask_;
+    if (table_[h].key == empty_) {
+      table_[h].key = k;
+      ++size_;
+    }
+    table_[h].slot = s;
+  }
+  void erase(PairKey k) {
+    std::size_t hole = locate_(k);
+    if (hole == npos_)
+      return;
+    // Backward shift: an entry further along the probe run moves into the hole when the hole lies
+    // between its home slot and its slot (cyclically), so every run stays unbroken.
+    for (std::size_t j = (hole + 1) & mask_; table_[j].key != empty_; j = (j + 1) & mask_) {
+      const std::size_t home = home_(table_[j].key);
+      if (((j - home) & mask_) >= ((j - hole) & mask_)) {
+        table_[hole] = table_[j];
+        hole = j;
+      }
+    }
+    table_[hole].key = empty_;
+    --size_;
+  }
+  std::size_t size() const { return size_; }
+  void clear() {
+    for (Entry& e : table_)
+      e.key = empty_;
+    size_ = 0;
+  }
+  void reserve(std::size_t n) {
+    std::size_t cap = 16;
+    while (cap < 2 * n)
+      cap *= 2;
+    if (cap > table_.size())
+      rehash_(cap);
+  }
   template <class F> void for_each(F&& f) const {
-    for (const auto& [k, s] : map_)
-      f(k, s);
+    for (const Entry& e : table_)
+      if (e.key != empty_)
+        f(e.key, e.slot);
   }
 
 private:
-  std::unordered_map<PairKey, PairSlot> map_;
+  struct Entry {
+    PairKey key;
+    PairSlot slot;
+  };
+  // No pair key has equal halves (make_pair_key of two distinct ids), so this one marks a free
+  // slot.
+  static constexpr PairKey empty_ = ~PairKey{0};
+  static constexpr std::size_t npos_ = ~std::size_t{0};
+
+  std::size_t home_(PairKey k) const {
+    // Fibonacci hashing: the high bits of k times 2^64 / golden ratio.
+    return std::size_t((k * 0x9E3779B97F4A7C15ull) >> shift_);
+  }
+  std::size_t locate_(PairKey k) const {
+    if (size_ == 0)
+      return npos_;
+    for (std::size_t h = home_(k);; h = (h + 1) & mask_) {
+      if (table_[h].key == k)
+        return h;
+      if (table_[h].key == empty_)
+        return npos_;
+    }
+  }
+  void rehash_(std::size_t capacity) { // capacity: a power of two
+    std::vector<Entry> old(capacity, Entry{empty_, PairSlot{}});
+    old.swap(table_);
+    mask_ = capacity - 1;
+    shift_ = 64;
+    for (std::size_t c = capacity; c > 1; c >>= 1)
+      --shift_;
+    size_ = 0;
+    for (const Entry& e : old)
+      if (e.key != empty_)
+        set(e.key, e.slot);
+  }
+
+  std::vector<Entry> table_;
+  std::size_t mask_ = 0;
+  unsigned shift_ = 64;
+  std::size_t size_ = 0;
 };
 
 /// The pair part of a batch: piece 1 = smaller stable id (spec "Sign conventions").

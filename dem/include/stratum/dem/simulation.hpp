@@ -580,15 +580,22 @@ private:
     std::vector<double> new_shear;
     new_pairs.id1.reserve(cand.size());
     new_shear.reserve(cand.size());
+    // The registry's linear entries are updated in place: a kept pair's entry gets its new slot,
+    // a new pair an entry, and only the old pairs no candidate kept are erased afterwards (most
+    // pairs persist from one rebuild to the next).
+    std::vector<std::uint8_t> kept(lin.pairs.size(), 0);
     for (const CandidatePair& c : cand) {
       const std::uint32_t id1 = particles_.id[c.i1], id2 = particles_.id[c.i2];
       const PairKey key = make_pair_key(id1, id2);
-      const PairSlot* s = registry_.find(key);
+      PairSlot* s = registry_.find(key);
       if (s && s->batch != 0)
         continue; // held by another batch, persists there
+      const auto new_slot = static_cast<std::uint32_t>(new_pairs.size());
       double fs = 0.0;
       if (s) {
         fs = lin.shear_force[s->slot];
+        kept[s->slot] = 1;
+        s->slot = new_slot;
       } else if (policy_) {
         const NewPair np{id1, id2, c.i1, c.i2, c.gap};
         const std::uint32_t target = policy_(np, particles_);
@@ -608,16 +615,18 @@ private:
           continue;
         }
       }
+      if (!s)
+        registry_.set(key, PairSlot{0, new_slot});
       new_pairs.push_back(id1, id2, c.i1, c.i2);
       new_shear.push_back(fs);
     }
-    for (std::size_t k = 0; k < lin.pairs.size(); ++k) {
+    for (std::size_t k = 0; k < kept.size(); ++k) {
+      if (kept[k])
+        continue;
       const PairKey key = lin.pairs.key(k);
-      if (const PairSlot* s = registry_.find(key); s && s->batch == 0)
+      if (const PairSlot* s = registry_.find(key); s && s->batch == 0 && s->slot == k)
         registry_.erase(key);
     }
-    for (std::size_t k = 0; k < new_pairs.size(); ++k)
-      registry_.set(new_pairs.key(k), PairSlot{0, static_cast<std::uint32_t>(k)});
     lin.pairs = std::move(new_pairs);
     lin.shear_force = std::move(new_shear);
     rebuild_wall_contacts_();
