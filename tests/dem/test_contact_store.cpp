@@ -7,6 +7,7 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <map>
 
 using namespace stratum::dem;
 
@@ -134,4 +135,45 @@ TEST_CASE("batch stiffness enters the automatic timestep") {
   };
   // dt ~ 1/sqrt(K): 100x stiffer gives a 10x smaller step (1e-9: rounding).
   CHECK(dt_with(1e10) / dt_with(1e12) == doctest::Approx(10.0).epsilon(1e-9));
+}
+
+TEST_CASE("PairRegistry agrees with std::map over random sets, overwrites, erases and growth") {
+  // The open-addressing table's backward-shift erase must keep every probe run unbroken; a
+  // reference map checked after every operation catches an entry it loses or a stale one.
+  PairRegistry reg;
+  std::map<PairKey, PairSlot> ref;
+  std::uint64_t s = 12345;
+  auto next = [&s] { return s = s * 6364136223846793005ull + 1442695040888963407ull; };
+  for (int op = 0; op < 60000; ++op) {
+    // ids from a small range so that overwrites, erases of present keys and collisions are common
+    const auto a = static_cast<std::uint32_t>((next() >> 33) % 300);
+    const auto b = static_cast<std::uint32_t>((next() >> 33) % 300);
+    if (a == b)
+      continue;
+    const PairKey k = make_pair_key(a, b);
+    if ((next() >> 60) < 10) {
+      const PairSlot v{static_cast<std::uint32_t>(op % 3), static_cast<std::uint32_t>(op)};
+      reg.set(k, v);
+      ref[k] = v;
+    } else {
+      reg.erase(k);
+      ref.erase(k);
+    }
+    REQUIRE(reg.size() == ref.size());
+    const PairSlot* found = reg.find(k);
+    REQUIRE((found != nullptr) == ref.contains(k));
+  }
+  std::size_t n_seen = 0;
+  reg.for_each([&](PairKey k, PairSlot v) {
+    ++n_seen;
+    REQUIRE(ref.contains(k));
+    CHECK(ref[k].batch == v.batch);
+    CHECK(ref[k].slot == v.slot);
+  });
+  CHECK(n_seen == ref.size());
+  for (const auto& [k, v] : ref)
+    REQUIRE(reg.find(k) != nullptr);
+  reg.clear();
+  CHECK(reg.size() == 0);
+  CHECK(reg.find(ref.begin()->first) == nullptr);
 }
