@@ -147,14 +147,24 @@ InstallationCounts install_flat_joints(RockSimulation& sim, const FlatJointInsta
   return counts;
 }
 
-void install_smooth_joints(RockSimulation& sim, const std::vector<JointSet>& sets, double gap_ratio,
-                           InstallationCounts& counts, bool bond_gapped) {
+namespace {
+// Validates the joint sets and the gap ratio and gives them to the smooth-joint batch (both
+// installations: bonded joints and the unbonded joints of a loading).
+SmoothJointBatch& set_up_smooth_joint_batch(RockSimulation& sim, const std::vector<JointSet>& sets,
+                                            double gap_ratio) {
   for (const JointSet& s : sets)
     s.validate();
   require_non_negative("smooth_joint installation gap_ratio [-]", gap_ratio);
   SmoothJointBatch& sj = sim.batch<SmoothJointBatch>();
   sj.joint_sets = sets;
   sj.erase_gap_ratio = gap_ratio;
+  return sj;
+}
+} // namespace
+
+void install_smooth_joints(RockSimulation& sim, const std::vector<JointSet>& sets, double gap_ratio,
+                           InstallationCounts& counts, bool bond_gapped) {
+  SmoothJointBatch& sj = set_up_smooth_joint_batch(sim, sets, gap_ratio);
   if (sets.empty())
     return;
   const ParticleStore& p = sim.particles();
@@ -301,12 +311,7 @@ OverstressedJoints count_overstressed_smooth_joints(const RockSimulation& sim,
 
 std::size_t install_unbonded_smooth_joints(RockSimulation& sim, const std::vector<JointSet>& sets,
                                            double gap_ratio) {
-  for (const JointSet& s : sets)
-    s.validate();
-  require_non_negative("smooth_joint installation gap_ratio [-]", gap_ratio);
-  SmoothJointBatch& sj = sim.batch<SmoothJointBatch>();
-  sj.joint_sets = sets;
-  sj.erase_gap_ratio = gap_ratio;
+  SmoothJointBatch& sj = set_up_smooth_joint_batch(sim, sets, gap_ratio);
   use_rock_new_pair_policy(sim);
   if (sets.empty())
     return 0;

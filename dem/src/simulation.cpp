@@ -171,6 +171,21 @@ struct CellGrid {
   }
 };
 
+// Inside a parallel region of n_threads threads: this thread's index and its contiguous share
+// [begin, end) of n items (the same split for any run, so per-thread lists concatenate in order).
+struct ThreadRange {
+  std::size_t thread, begin, end;
+};
+ThreadRange this_thread_range(std::size_t n, int n_threads) {
+#ifdef _OPENMP
+  const auto t = static_cast<std::size_t>(omp_get_thread_num());
+#else
+  const std::size_t t = 0;
+#endif
+  const auto nt = static_cast<std::size_t>(n_threads);
+  return {t, n * t / nt, n * (t + 1) / nt};
+}
+
 std::uint32_t spread_bits(std::uint32_t v) {
   v &= 0x0000ffffu;
   v = (v | (v << 8)) & 0x00ff00ffu;
@@ -194,14 +209,8 @@ void SimulationCore::find_candidate_pairs_(std::vector<CandidatePair>& out) {
   std::vector<std::vector<CandidatePair>> part(static_cast<std::size_t>(n_threads));
 #pragma omp parallel num_threads(n_threads)
   {
-#ifdef _OPENMP
-    const int t = omp_get_thread_num();
-#else
-    const int t = 0;
-#endif
-    const std::size_t begin = n * std::size_t(t) / std::size_t(n_threads);
-    const std::size_t end = n * std::size_t(t + 1) / std::size_t(n_threads);
-    auto& list = part[std::size_t(t)];
+    const auto [t, begin, end] = this_thread_range(n, n_threads);
+    auto& list = part[t];
     list.reserve((end - begin) * 4);
     for (std::size_t i = begin; i < end; ++i) {
       const long cx = long(grid.cell_of[i] % std::uint32_t(grid.nx));
@@ -316,15 +325,9 @@ void SimulationCore::rebuild_wall_contacts_() {
   std::vector<std::vector<std::size_t>> per_wall(static_cast<std::size_t>(n_threads)); // by wall
 #pragma omp parallel num_threads(n_threads) if (n_threads > 1)
   {
-#ifdef _OPENMP
-    const int t = omp_get_thread_num();
-#else
-    const int t = 0;
-#endif
-    const std::size_t begin = n * std::size_t(t) / std::size_t(n_threads);
-    const std::size_t end = n * std::size_t(t + 1) / std::size_t(n_threads);
-    auto& list = hits[std::size_t(t)];
-    auto& start = per_wall[std::size_t(t)];
+    const auto [t, begin, end] = this_thread_range(n, n_threads);
+    auto& list = hits[t];
+    auto& start = per_wall[t];
     start.assign(n_walls + 1, 0);
     for (std::size_t w = 0; w < n_walls; ++w) {
       for (std::size_t i = begin; i < end; ++i) {
