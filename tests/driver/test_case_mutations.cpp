@@ -260,7 +260,7 @@ const std::map<std::string, KeySpec>& case_keys() {
                             "kg/m3",
                             true,
                             false,
-                            {bad("out_of_range", "\"9 m\"", "must fit in the DEM region"),
+                            {bad("out_of_range", "\"11 m\"", "must fit in the DEM region"),
                              bad("huge_number", "\"1e3 km\"", "must fit")}};
     k["tunnel.excavation"] = {
         Type::choice, "", "", false, false, {bad("wrong_type", "\"blasting\"", "must be one of")}};

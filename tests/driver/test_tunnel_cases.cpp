@@ -4,10 +4,11 @@
 // equilibrium within 10 min; at lambda = 1 the damaged zone's principal axis within 15 deg of the
 // layer normal for theta = 0, 45, 90; homogeneous rock at lambda = 0.5 and 2 damaged along the
 // minor principal stress direction; layered rock (theta = 45) at lambda != 1 between the two.
-// Seven cases of 3-4 min of CPU each (docs/tunnel_validation.md §6: the defaults since the
-// installation study, Table 5's joint stiffness, vessel genesis, bonds calmed and the joints'
-// load transferred). Before it (scaled joints, box packing, §2) theta = 0 and 90 deg missed the
-// 15 deg with a few tens of cracks at lambda = 1.
+// Seven cases of 4-8 min of CPU each (docs/tunnel_validation.md §9: a 5 m tunnel in a 12 m
+// region, the defaults of the installation study §6, Table 5's joint stiffness, vessel genesis,
+// bonds calmed and the joints' load transferred). With the former 3 m tunnel in 10 m (§6.3, §7)
+// homogeneous rock broke 4-22 times and missed; before the installation study (scaled joints,
+// box packing, §2) theta = 0 and 90 deg missed the 15 deg with a few tens of cracks at lambda = 1.
 #include "scenario_test_util.hpp"
 
 #include <doctest/doctest.h>
@@ -54,8 +55,8 @@ CaseResult run_case(const std::string& name) {
   CHECK(json_number(s, "install_cracks") < 0.01 * bonds);
   // An axis needs a damaged zone: §5 measured bootstrap spreads of 18-42 deg for the 24-25
   // scattered cracks of theta = 0, 90 and 4-9 deg for zones of 100+, so fewer than 30 do not show
-  // an axis (measured §6.3: homogeneous rock at lambda = 0.5 breaks 4 times with the vessel
-  // genesis).
+  // an axis (measured §6.3: homogeneous rock at lambda = 0.5 broke 4 times around the former 3 m
+  // tunnel; §9: 35 and 31 times at lambda = 0.5 and 2 around the 5 m tunnel).
   CHECK(json_number(s, "n_cracks_after_excavation") >= 30);
   return {json_number(s, "damage_orientation_deg"), json_number(s, "wall_s")};
 }

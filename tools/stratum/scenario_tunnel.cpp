@@ -34,15 +34,18 @@
 // bitwise from the stage the checkpoint was taken in.
 //
 // Resolution (spec §5.7): the paper has 60,285 particles in a 40 m x 40 m region with a minimum
-// diameter of 5.8 cm. The default keeps the paper's minimum diameter, 5.8 cm (R_max/R_min 1.66,
-// uniform: mean diameter 7.7 cm, ≈ 7.8 particles per 0.6 m layer, inside spec §5.7's 6-10), in a
-// 10 m x 10 m region around a 3 m tunnel: 17,612 particles (vessel genesis; 0.29 of the paper's
-// count, in 1/16 of its area), genesis → final equilibrium ≈ 3.5 min of CPU at θ = 45°, λ = 1
-// (issue 6 target < 10 min; docs/tunnel_validation.md §6). The resolution study of
-// docs/tunnel_validation.md (16, 8 and 5.8 cm) found that the former 16 cm default (3 particles per
-// layer) cannot resolve a layer. Set dem.region_size = "40 m" for the paper's region at its minimum
-// size (≈ 2.8e5 particles at this uniform grading; the paper's count implies a graded region, spec
-// §5.7).
+// diameter of 5.8 cm, and gives no tunnel diameter. The default keeps the paper's minimum
+// diameter, 5.8 cm (R_max/R_min 1.66, uniform: mean diameter 7.7 cm, ≈ 7.8 particles per 0.6 m
+// layer, inside spec §5.7's 6-10), in a 12 m x 12 m region around a 5 m tunnel: 25,361 particles
+// (vessel genesis; 0.42 of the paper's count, in 1/11 of its area), 3.5 m of rock between the wall
+// and the interface. The 5 m tunnel (it was 3 m in a 10 m region) puts 2.8 times the grains into
+// the zone where Kirsch's hoop stress exceeds the rock's UCS (0.35 a deep at λ = 0.5 and 2): with
+// 3 m, homogeneous rock broke 4-22 times and showed no σ_min axis (docs/tunnel_validation.md §7,
+// §9). Genesis → final equilibrium ≈ 6 min of CPU at θ = 45°, λ = 1 (issue 6 target < 10 min on 2
+// cores; §9). The resolution study of docs/tunnel_validation.md (16, 8 and 5.8 cm) found that the
+// former 16 cm default (3 particles per layer) cannot resolve a layer. Set dem.region_size = "40 m"
+// for the paper's region at its minimum size (≈ 2.8e5 particles at this uniform grading; the
+// paper's count implies a graded region, spec §5.7).
 #include "atomic_file.hpp"
 #include "crack_table.hpp"
 #include "dem_vtk.hpp"
@@ -117,7 +120,7 @@ struct TunnelInputs {
   double segment_length = 0.0; ///< interface segment length [m] (≈ 3.5 mean diameters)
   std::int64_t grid_radial_zones = 16;
   double grid_grading = 8.0;
-  double tunnel_diameter = 3.0;
+  double tunnel_diameter = 5.0;
   std::string excavation = "relaxation";
   std::int64_t relaxation_steps = 5000;
   double target_ratio = 1e-5;
@@ -134,7 +137,7 @@ TunnelInputs read_inputs(Case& c) {
   in.rock = read_rock(c);
   auto& g = in.genesis;
   g.shape = dem::VesselShape::rectangle;
-  const double region = c.quantity("dem.region_size", Dim::length, 10.0, Range::positive());
+  const double region = c.quantity("dem.region_size", Dim::length, 12.0, Range::positive());
   g.width = g.height = region;
   in.ring = c.string("dem.region_shape", "square", {"square", "ring"}) == "ring";
   if (in.ring) { // a disc of diameter dem.region_size, packed in a circular vessel
@@ -193,7 +196,7 @@ TunnelInputs read_inputs(Case& c) {
       c.quantity("grid.segment_length", Dim::length, 3.5 * mean_d, Range::positive());
   in.grid_radial_zones = c.integer("grid.radial_zones", 16, 2, 10000);
   in.grid_grading = c.quantity("grid.grading", Dim::dimensionless, 8.0, Range::closed(1.0, 1e3));
-  in.tunnel_diameter = c.quantity("tunnel.diameter", Dim::length, 3.0, Range::positive());
+  in.tunnel_diameter = c.quantity("tunnel.diameter", Dim::length, 5.0, Range::positive());
   in.excavation = c.string("tunnel.excavation", "relaxation", {"relaxation", "deletion"});
   in.relaxation_steps = c.integer("tunnel.relaxation_steps", 5000, 1, 100'000'000);
   in.target_ratio = c.quantity("solve.target_ratio", Dim::dimensionless, 1e-5, Range::positive());
