@@ -362,8 +362,8 @@ PlatenTestResult run_platen_test(dem::RockSimulation& sim, dem::CrackLog& log,
   const double t0 = st.t0;
   std::deque<StateCapture>& levels = st.levels;
   double last_checkpoint = 0.0; // wall seconds since t_start
-  // More than one DEM thread (a disc that runs alone with run.dem_threads = 0): kept only while
-  // it is measured to be faster (platen_test_threads.hpp; the steps are the same bitwise).
+  // More than one DEM thread (run.dem_threads > 1, or 0 for a disc that runs alone): kept only
+  // while it is measured to be faster (platen_test_threads.hpp; the steps are the same bitwise).
   ThreadGovernor threads(sim.settings().n_threads);
   for (std::int64_t& s = st.s;; ++s) {
     if (ck.enabled) {
