@@ -200,9 +200,9 @@ void install_smooth_joints(RockSimulation& sim, const std::vector<JointSet>& set
 }
 
 void use_rock_new_pair_policy(RockSimulation& sim) {
-  const std::uint32_t sj_index = RockSimulation::batch_index<SmoothJointBatch>();
+  constexpr std::uint32_t sj_index = RockSimulation::batch_index<SmoothJointBatch>();
   const std::vector<JointSet>* sets = &sim.batch<SmoothJointBatch>().joint_sets;
-  sim.set_new_pair_policy([sets, sj_index](const NewPair& np, const ParticleStore& p) {
+  sim.set_new_pair_policy([sets](const NewPair& np, const ParticleStore& p) {
     const auto cross = find_joint_crossing(*sets, p.x[np.i1], p.y[np.i1], p.x[np.i2], p.y[np.i2]);
     return cross ? sj_index : std::uint32_t{0};
   });
