@@ -41,5 +41,8 @@ foreach(src IN LISTS STRATUM_TEST_SOURCES)
   add_test(NAME ${group}/${name} COMMAND ${target})
   set_tests_properties(${group}/${name} PROPERTIES LABELS "${group};${labels}"
                        WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}" TIMEOUT 1800)
+  if("slow" IN_LIST labels) # the full tunnel cases take ~45 min in one test (docs/tunnel_validation.md §9)
+    set_tests_properties(${group}/${name} PROPERTIES TIMEOUT 5400)
+  endif()
 endforeach()
 vtk_module_autoinit(TARGETS ${STRATUM_TEST_TARGETS} MODULES ${VTK_LIBRARIES})
