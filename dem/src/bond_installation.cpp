@@ -6,6 +6,8 @@
 #include <cmath>
 #include <random>
 #include <unordered_map>
+#include <unordered_set>
+#include <utility>
 
 namespace stratum::dem {
 
@@ -148,6 +150,15 @@ InstallationCounts install_flat_joints(RockSimulation& sim, const FlatJointInsta
 }
 
 namespace {
+// A linear contact's recorded force on piece 2 (normal and shear in the contact frame `f`)
+// resolved on a joint plane of unit normal (njx, njy) and tangent k̂ × n̂_j: {F·n̂_j, F·t̂_j}.
+std::pair<double, double> joint_frame_force(const LinearContactForces::Force& force,
+                                            const ContactFrame& f, double njx, double njy) {
+  const double fx = force.normal * f.nx + force.shear * f.tx;
+  const double fy = force.normal * f.ny + force.shear * f.ty;
+  return {fx * njx + fy * njy, -fx * njy + fy * njx};
+}
+
 // Validates the joint sets and the gap ratio and gives them to the smooth-joint batch (both
 // installations: bonded joints and the unbonded joints of a loading).
 SmoothJointBatch& set_up_smooth_joint_batch(RockSimulation& sim, const std::vector<JointSet>& sets,
@@ -296,11 +307,9 @@ OverstressedJoints count_overstressed_smooth_joints(const RockSimulation& sim,
     ++out.n_loaded;
     const ContactFrame f =
         make_frame(pair_kinematics(p, p.index_of(sj.pairs.id1[c]), p.index_of(sj.pairs.id2[c])));
-    const double fx = it->second.normal * f.nx + it->second.shear * f.tx;
-    const double fy = it->second.normal * f.ny + it->second.shear * f.ty;
-    const double njx = sj.model.joint_normal_x(c), njy = sj.model.joint_normal_y(c);
+    const auto [fn, fs] =
+        joint_frame_force(it->second, f, sj.model.joint_normal_x(c), sj.model.joint_normal_y(c));
     const double a = sj.model.area(c);
-    const double fn = fx * njx + fy * njy, fs = -fx * njy + fy * njx;
     if (fn <= -q.tensile_strength * a)
       ++out.n_tension;
     else if (std::abs(fs) >= (q.cohesion + (fn / a) * tan_phi) * a)
@@ -333,12 +342,10 @@ std::size_t install_unbonded_smooth_joints(RockSimulation& sim, const std::vecto
     if (it == before.by_pair.end())
       continue; // open: the joint starts open by its gap
     // The linear contact's force on id2 in the joint frame (n̂_j from 1 to 2, t̂_j = k̂ × n̂_j).
-    const ContactFrame f = make_frame(kin);
-    const double fx = it->second.normal * f.nx + it->second.shear * f.tx;
-    const double fy = it->second.normal * f.ny + it->second.shear * f.ty;
-    const double njx = sj.model.joint_normal_x(slot), njy = sj.model.joint_normal_y(slot);
-    const double fn_j = std::max(0.0, fx * njx + fy * njy);
-    const double fs_j = std::clamp(-fx * njy + fy * njx, -mu * fn_j, mu * fn_j);
+    const auto [fn, fs] = joint_frame_force(
+        it->second, make_frame(kin), sj.model.joint_normal_x(slot), sj.model.joint_normal_y(slot));
+    const double fn_j = std::max(0.0, fn);
+    const double fs_j = std::clamp(fs, -mu * fn_j, mu * fn_j);
     sj.model.set_history(slot, fn_j / (kn * sj.model.area(slot)), fs_j);
   }
   return n;
@@ -368,7 +375,7 @@ std::size_t restore_smooth_joint_history(RockSimulation& sim, const SmoothJointH
                                          LinearContactForces& forces) {
   SmoothJointBatch& sj = sim.batch<SmoothJointBatch>();
   std::size_t n = 0;
-  std::unordered_map<PairKey, bool> restored;
+  std::unordered_set<PairKey> restored;
   for (std::size_t c = 0; c < sj.pairs.size(); ++c) {
     if (!sj.model.is_bonded(c))
       continue;
@@ -378,7 +385,7 @@ std::size_t restore_smooth_joint_history(RockSimulation& sim, const SmoothJointH
                                           sj.model.joint_normal_y(c) * it->second.ny - 1.0) > 1e-9)
       continue;
     sj.model.set_history(c, it->second.closure, it->second.shear);
-    restored[it->first] = true;
+    restored.insert(it->first);
     ++n;
   }
   for (const auto& [key, e] : h.by_pair)

@@ -732,9 +732,10 @@ void SimulationCore::integrate_(bool gather) {
   }
   if (walls) {
     // In the order of update_contacts_(true): the walls' terms after the batches' energies, the
-    // boundary work before the particles'.
+    // boundary work before the particles'. (snapshot is update_contacts_'s ctx.energy_snapshot:
+    // both are track_energy && energy_snapshot_ of this step.)
     sum_wall_forces_(pending_energy_);
-    finish_contact_energy_(pending_energy_, pending_snapshot_);
+    finish_contact_energy_(pending_energy_, snapshot);
   }
   max_disp2_ = sums[4];
   if (snapshot || !track)

@@ -260,11 +260,10 @@ protected:
   // thread, it took 15 us of a 210 us 2-thread step at 10,000 disks; docs/benchmarks.md).
   static constexpr std::size_t particle_block_ = 256; ///< particles per block of the particle pass
   std::vector<std::uint32_t> wall_block_start_, wall_block_entry_;
-  bool walls_pending_ = false; ///< step(): the wall contacts are computed in the particle pass
-  BatchEnergy pending_energy_; ///< the batches' energies until the wall contacts are added
-  double pending_dt_ = 0.0;    ///< their increments' dt
-  bool pending_snapshot_ = false;
-  ThreadSplit integrate_split_;          ///< block balance of the particle pass (scheduling only)
+  bool walls_pending_ = false;  ///< step(): the wall contacts are computed in the particle pass
+  BatchEnergy pending_energy_;  ///< the batches' energies until the wall contacts are added
+  double pending_dt_ = 0.0;     ///< their increments' dt
+  ThreadSplit integrate_split_; ///< block balance of the particle pass (scheduling only)
   std::vector<ThreadSplit> batch_split_; ///< block balance of each batch's update
 
   // neighbour search state
@@ -476,7 +475,6 @@ private:
     walls_pending_ = true;
     pending_energy_ = total;
     pending_dt_ = dt_inc;
-    pending_snapshot_ = ctx.energy_snapshot;
   }
 
   template <class B, class First, class... Rest> static constexpr std::uint32_t index_of_() {
