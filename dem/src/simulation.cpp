@@ -822,11 +822,14 @@ Stress2D SimulationCore::measure_stress(const StressRegion& region) const {
 double SimulationCore::unbalanced_force_ratio() const {
   const ParticleStore& p = particles_;
   double num = 0.0, den = 0.0;
+  // sqrt(x² + y²), not std::hypot: glibc's hypot guards against overflow at ~4x the cost, and a
+  // platen test samples this ratio every 20 steps (4 % of a 50 mm disc's run); forces here are
+  // far from 1e154 N/m.
   for (std::size_t i = 0; i < p.size(); ++i)
     if (!p.fixed[i])
-      num += std::hypot(p.fx[i], p.fy[i]);
+      num += std::sqrt(p.fx[i] * p.fx[i] + p.fy[i] * p.fy[i]);
   for (std::size_t g = 0; g < n_total_contacts_; ++g)
-    den += std::hypot(cf_[4 * g], cf_[4 * g + 1]);
+    den += std::sqrt(cf_[4 * g] * cf_[4 * g] + cf_[4 * g + 1] * cf_[4 * g + 1]);
   return den > 0.0 ? num / den : 0.0;
 }
 

@@ -586,7 +586,7 @@ TEST_CASE("update_contacts is bitwise update() contact by contact") {
   const std::size_t nc = i1.size();
   std::vector<double> out_batch(4 * nc), out_single(4 * nc);
   std::vector<std::uint8_t> erase_batch(nc), erase_single(nc);
-  std::size_t n_breaks = 0;
+  std::size_t n_breaks = 0, n_open = 0;
   for (int step = 0; step < 40; ++step) {
     for (int i = 0; i < n; ++i) {
       p.vx[i] = 0.05 * u(rng), p.vy[i] = 0.05 * u(rng), p.omega[i] = 200.0 * u(rng);
@@ -605,6 +605,8 @@ TEST_CASE("update_contacts is bitwise update() contact by contact") {
       const double reach = k.r1 + k.r2 + 0.5 * std::min(k.r1, k.r2);
       if (dx * dx + dy * dy > reach * reach && !single.is_bonded(c))
         erase_single[c] = 1;
+      else if (!single.is_bonded(c) && f.fx == 0.0 && f.fy == 0.0)
+        ++n_open; // an open unbonded contact (the batch's pass 1b)
     }
     CHECK(std::memcmp(out_batch.data(), out_single.data(), out_batch.size() * sizeof(double)) == 0);
     CHECK(erase_batch == erase_single);
@@ -627,4 +629,5 @@ TEST_CASE("update_contacts is bitwise update() contact by contact") {
     }
   }
   CHECK(n_breaks > 0); // the rare path was exercised
+  CHECK(n_open > 0);   // and the open unbonded one
 }

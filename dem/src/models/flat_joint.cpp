@@ -211,12 +211,16 @@ bool FlatJointModel::update_two_lanes_(std::size_t begin, std::size_t end, const
   bool any_erase = false;
   for (std::size_t cb = begin; cb < end; cb += chunk) {
     const std::size_t ce = std::min(end, cb + chunk);
-    std::array<std::uint32_t, chunk> list;  // pass 1: all-bonded contacts of the chunk
-    std::array<std::uint8_t, chunk> done{}; // stored by pass 1
-    std::size_t n_list = 0;
+    std::array<std::uint32_t, chunk> list;      // pass 1: all-bonded contacts of the chunk
+    std::array<std::uint32_t, chunk> open_list; // pass 1b: unbonded, no shear force stored
+    std::array<std::uint8_t, chunk> done{};     // stored by pass 1 or 1b
+    std::size_t n_list = 0, n_open = 0;
     for (std::size_t c = cb; c < ce; ++c) {
       list[n_list] = static_cast<std::uint32_t>(c);
       n_list += (pst[2 * c] == bonded) & (pst[2 * c + 1] == bonded);
+      open_list[n_open] = static_cast<std::uint32_t>(c);
+      n_open += (pst[2 * c] != bonded) & (pst[2 * c + 1] != bonded) & (pfs[2 * c] == 0.0) &
+                (pfs[2 * c + 1] == 0.0);
     }
     for (std::size_t k = 0; k < n_list; k += 2) {
       const std::size_t c = list[k], d = list[k + 1 < n_list ? k + 1 : k]; // odd tail: c twice
@@ -281,6 +285,56 @@ bool FlatJointModel::update_two_lanes_(std::size_t begin, std::size_t end, const
         const std::size_t q = cc[l];
         pthb[q] = thb[l];
         pfs[2 * q] = fs_e[0][l], pfs[2 * q + 1] = fs_e[1][l];
+        double* o = out + 4 * q;
+        o[0] = fx[l], o[1] = fy[l], o[2] = m1[l], o[3] = m2[l];
+        done[q - cb] = 1;
+      }
+    }
+    // Pass 1b: the unbonded contacts (gapped, slit or broken) whose interface is open over its
+    // whole width, u(ξ) = θ_b ξ − g_s < 0 at all four element ends, and which carried no shear
+    // force: update() gives them zero element forces, stores F_s = 0 and the new θ_b, and adds
+    // ½ F_s,old² / (k_s w) = +0 to the energy lost, so pass 1b stores the same and adds nothing.
+    // Most are the gapped pairs (type G, open by ~20 µm), a quarter of a specimen's flat joints.
+    // A lane that is not open, or whose pair update_one_ would erase, is left to pass 2.
+    for (std::size_t k = 0; k < n_open; k += 2) {
+      const std::size_t c = open_list[k], d = open_list[k + 1 < n_open ? k + 1 : k];
+      const std::uint32_t a0 = i1[c], a1 = i1[d], b0 = i2[c], b1 = i2[d];
+      const v2d x1 = lanes::load(px, a0, a1), y1 = lanes::load(py, a0, a1);
+      const v2d x2 = lanes::load(px, b0, b1), y2 = lanes::load(py, b0, b1);
+      const v2d r1 = lanes::load(pr, a0, a1), r2 = lanes::load(pr, b0, b1);
+      const v2d dx = x2 - x1, dy = y2 - y1;
+      const v2d d2 = dx * dx + dy * dy;
+      const v2d dist = lanes::sqrt(d2);
+      const v2d inv = lanes::select(dist > zero, 1.0 / dist, zero);
+      const v2d nx = dx * inv, ny = dy * inv;
+      const v2d gap = dist - (r1 + r2);
+      const v2d s = r1 + 0.5 * gap;
+      const v2d xc = x1 + s * nx, yc = y1 + s * ny;
+      const v2d r1x = xc - x1, r1y = yc - y1, r2x = xc - x2, r2y = yc - y2;
+      const v2d w1 = lanes::load(pw, a0, a1), w2 = lanes::load(pw, b0, b1);
+      const v2d thb = v2d{pthb[c], pthb[d]} + (w2 - w1) * dt;
+      const v2d gs = gap - v2d{pgref[c], pgref[d]};
+      const v2d rb{prb[c], prb[d]};
+      const v2d w = 2.0 * rb * inv_nr;
+      const v2d e0a = -rb + 0.0 * w, e0b = e0a + w; // update()'s a = -R̄ + e w, b = a + w
+      const v2d e1a = -rb + w, e1b = e1a + w;
+      v2m open = (thb * e0a - gs < zero) & (thb * e0b - gs < zero) & (thb * e1a - gs < zero) &
+                 (thb * e1b - gs < zero);
+      if (erase_gap_ratio >= 0.0) {
+        const v2d reach = r1 + r2 + std::max(erase_gap_ratio, 0.5) * lanes::select(r1 < r2, r1, r2);
+        open &= ~(d2 > reach * reach);
+      }
+      const v2d fx = zero * nx + zero * -ny;
+      const v2d fy = zero * ny + zero * nx;
+      const v2d m2 = r2x * fy - r2y * fx + zero;
+      const v2d m1 = -(r1x * fy - r1y * fx) - zero;
+      const std::size_t cc[2] = {c, d};
+      for (int l = 0; l < 2; ++l) {
+        if (!open[l])
+          continue;
+        const std::size_t q = cc[l];
+        pthb[q] = thb[l];
+        pfs[2 * q] = 0.0, pfs[2 * q + 1] = 0.0;
         double* o = out + 4 * q;
         o[0] = fx[l], o[1] = fy[l], o[2] = m1[l], o[3] = m2[l];
         done[q - cb] = 1;
