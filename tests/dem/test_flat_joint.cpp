@@ -594,11 +594,20 @@ TEST_CASE("update_contacts is bitwise update() contact by contact") {
     }
     std::vector<BondBreak> br_batch, br_single;
     double strain_b = 0.0, diss_b = 0.0, strain_s = 0.0, diss_s = 0.0;
-    batch.update_contacts<true, false>(0, nc, p, i1.data(), i2.data(), dt, 0.3, erase_batch.data(),
-                                       out_batch.data(), br_batch, strain_b, diss_b);
+    // Every other step also evaluates the strain energy (the snapshot steps of a platen test).
+    const bool snap = step % 2 == 1;
+    if (snap)
+      batch.update_contacts<true, true>(0, nc, p, i1.data(), i2.data(), dt, 0.3, erase_batch.data(),
+                                        out_batch.data(), br_batch, strain_b, diss_b);
+    else
+      batch.update_contacts<true, false>(0, nc, p, i1.data(), i2.data(), dt, 0.3,
+                                         erase_batch.data(), out_batch.data(), br_batch, strain_b,
+                                         diss_b);
     for (std::size_t c = 0; c < nc; ++c) {
       const PairKinematics k = pair_kinematics(p, i1[c], i2[c]);
-      const ContactForce f = single.update<true, false>(c, k, dt, br_single, strain_s, diss_s);
+      const ContactForce f =
+          snap ? single.update<true, true>(c, k, dt, br_single, strain_s, diss_s)
+               : single.update<true, false>(c, k, dt, br_single, strain_s, diss_s);
       out_single[4 * c] = f.fx, out_single[4 * c + 1] = f.fy;
       out_single[4 * c + 2] = f.m1, out_single[4 * c + 3] = f.m2;
       const double dx = k.x2 - k.x1, dy = k.y2 - k.y1;
@@ -611,6 +620,11 @@ TEST_CASE("update_contacts is bitwise update() contact by contact") {
     CHECK(std::memcmp(out_batch.data(), out_single.data(), out_batch.size() * sizeof(double)) == 0);
     CHECK(erase_batch == erase_single);
     CHECK(std::memcmp(&diss_b, &diss_s, sizeof(double)) == 0);
+    // The strain energy is summed per lane, so it equals update()'s to round-off only.
+    if (snap) {
+      CHECK(strain_s > 0.0);
+      CHECK(strain_b == doctest::Approx(strain_s).epsilon(1e-12));
+    }
     REQUIRE(br_batch.size() == br_single.size());
     for (std::size_t b = 0; b < br_batch.size(); ++b) {
       CHECK(br_batch[b].contact == br_single[b].contact);

@@ -178,12 +178,13 @@ bool FlatJointModel::update_one_(std::size_t c, const ParticleStore& p, std::uin
 // order: an elastic bonded element's term, ½ (F_s,trial² − F_s²)/(k_s w) with F_s = F_s,trial, is
 // +0 exactly, and adding +0 leaves the sum (which starts at +0 and adds no negative terms)
 // bitwise unchanged, so pass 1 need not add it. All-bonded contacts are never erased.
-template <bool track_energy>
+template <bool track_energy, bool track_strain>
 bool FlatJointModel::update_two_lanes_(std::size_t begin, std::size_t end, const ParticleStore& p,
                                        const std::uint32_t* __restrict i1,
                                        const std::uint32_t* __restrict i2, double dt,
                                        double erase_gap_ratio, std::uint8_t* erase, double* out,
-                                       std::vector<BondBreak>& breaks, double& dissipated) {
+                                       std::vector<BondBreak>& breaks, double& strain,
+                                       double& dissipated) {
   using lanes::v2d;
   using lanes::v2m;
   const double* __restrict px = p.x.data();
@@ -207,7 +208,9 @@ bool FlatJointModel::update_two_lanes_(std::size_t begin, std::size_t end, const
   const v2d finite_square{1e150, 1e150};
   constexpr auto bonded = FlatJointElementState::bonded;
   constexpr std::size_t chunk = 256;
-  double unused_strain = 0.0;
+  // With track_strain: pass 1's elastic energies per lane, added to `strain` after pass 2 (so
+  // the sum is update()'s to round-off, not bitwise; it is read, not integrated).
+  v2d strain_lanes = zero;
   bool any_erase = false;
   for (std::size_t cb = begin; cb < end; cb += chunk) {
     const std::size_t ce = std::min(end, cb + chunk);
@@ -255,6 +258,7 @@ bool FlatJointModel::update_two_lanes_(std::size_t begin, std::size_t end, const
       const v2d sc_w = v2d{psc[c], psc[d]} * w;
       const v2d coh_w = v2d{pcoh[c], pcoh[d]} * w;
       v2d fn_sum = zero, fs_sum = zero, mc = zero, fs_e[2];
+      [[maybe_unused]] v2d el_strain = zero;
       v2m leaves{0, 0};
       v2d ea = -rb + 0.0 * w; // a = -R̄ + e w, e = 0
       for (int e = 0; e < 2; ++e) {
@@ -272,7 +276,20 @@ bool FlatJointModel::update_two_lanes_(std::size_t begin, std::size_t end, const
         fs_sum += trial;
         mc += m;
         fs_e[e] = trial;
+        if constexpr (track_strain) {
+          // flat_joint_element_normal_energy (bonded) + ½ F_s² / (k_s w); lanes that leave the
+          // elastic path are masked out below.
+          const v2d ua = thb * ea - gs, ub = thb * eb - gs;
+          const v2d ksw = kn * inv_kappa * w;
+          el_strain += 0.5 * kn * we * (ua * ua + ua * ub + ub * ub) * (1.0 / 3.0) +
+                       0.5 * trial * trial * (1.0 / ksw);
+        }
         ea = -rb + w; // e = 1: -R̄ + 1·w
+      }
+      if constexpr (track_strain) {
+        // the odd tail has c twice: count it once
+        const v2m once{-1, k + 1 < n_list ? -1 : 0};
+        strain_lanes += lanes::select(~leaves & once, el_strain, zero);
       }
       const v2d fx = fn_sum * nx + fs_sum * -ny;
       const v2d fy = fn_sum * ny + fs_sum * nx;
@@ -342,9 +359,11 @@ bool FlatJointModel::update_two_lanes_(std::size_t begin, std::size_t end, const
     }
     for (std::size_t c = cb; c < ce; ++c)
       if (!done[c - cb])
-        any_erase |= update_one_<track_energy, false>(
-            c, p, i1[c], i2[c], dt, erase_gap_ratio, erase, out, breaks, unused_strain, dissipated);
+        any_erase |= update_one_<track_energy, track_strain>(
+            c, p, i1[c], i2[c], dt, erase_gap_ratio, erase, out, breaks, strain, dissipated);
   }
+  if constexpr (track_strain)
+    strain += strain_lanes[0] + strain_lanes[1];
   return any_erase;
 }
 
@@ -354,9 +373,9 @@ bool FlatJointModel::update_contacts(std::size_t begin, std::size_t end, const P
                                      double erase_gap_ratio, std::uint8_t* erase, double* out,
                                      std::vector<BondBreak>& breaks, double& strain,
                                      double& dissipated) {
-  if (nr_ == 2 && !track_strain)
-    return update_two_lanes_<track_energy>(begin, end, p, i1, i2, dt, erase_gap_ratio, erase, out,
-                                           breaks, dissipated);
+  if (nr_ == 2)
+    return update_two_lanes_<track_energy, track_strain>(begin, end, p, i1, i2, dt, erase_gap_ratio,
+                                                         erase, out, breaks, strain, dissipated);
   bool any_erase = false;
   for (std::size_t c = begin; c < end; ++c)
     any_erase |= update_one_<track_energy, track_strain>(c, p, i1[c], i2[c], dt, erase_gap_ratio,

@@ -125,7 +125,7 @@ void SmoothJointBatch::update(const ParticleStore& p, double dt, const UpdateCon
   const std::uint32_t* i2 = pairs.i2.data();
   std::uint8_t* erase = pairs.erase_flag.data();
   const double erase_ratio = erase_gap_ratio;
-  const bool energy_on = ctx.track_energy;
+  const bool energy_on = ctx.track_energy, snapshot = ctx.energy_snapshot;
 #pragma omp parallel for num_threads(ctx.n_threads) schedule(static)
   for (std::size_t blk = 0; blk < n_blocks; ++blk) {
     std::vector<BondBreak>& br = block_breaks_[blk];
@@ -134,8 +134,12 @@ void SmoothJointBatch::update(const ParticleStore& p, double dt, const UpdateCon
     const std::size_t end = std::min(n, (blk + 1) * block);
     for (std::size_t c = blk * block; c < end; ++c) {
       const PairKinematics k = pair_kinematics(p, i1[c], i2[c]);
-      const ContactForce f = energy_on ? model.update<true>(c, k, dt, br, strain, dissipated)
-                                       : model.update<false>(c, k, dt, br, strain, dissipated);
+      // The strain energy only on the steps that evaluate the state energies (two divisions per
+      // joint, as FlatJointBatch::update).
+      const ContactForce f = !energy_on ? model.update<false>(c, k, dt, br, strain, dissipated)
+                             : snapshot
+                                 ? model.update<true, true>(c, k, dt, br, strain, dissipated)
+                                 : model.update<true, false>(c, k, dt, br, strain, dissipated);
       out.store(c, f.fx, f.fy, f.m1, f.m2);
       if (erase_ratio >= 0.0 && !model.is_bonded(c) && model.closure(c) <= 0.0) {
         const double dx = k.x2 - k.x1, dy = k.y2 - k.y1;

@@ -216,11 +216,11 @@ private:
   bool update_one_(std::size_t c, const ParticleStore& p, std::uint32_t a, std::uint32_t b,
                    double dt, double erase_gap_ratio, std::uint8_t* erase, double* out,
                    std::vector<BondBreak>& breaks, double& strain, double& dissipated);
-  template <bool track_energy>
+  template <bool track_energy, bool track_strain>
   bool update_two_lanes_(std::size_t begin, std::size_t end, const ParticleStore& p,
                          const std::uint32_t* i1, const std::uint32_t* i2, double dt,
                          double erase_gap_ratio, std::uint8_t* erase, double* out,
-                         std::vector<BondBreak>& breaks, double& dissipated);
+                         std::vector<BondBreak>& breaks, double& strain, double& dissipated);
 
   FlatJointParameters p_;
   int nr_;

@@ -95,9 +95,10 @@ public:
   void reserve(std::size_t n);
 
   /// Force update of contact c over one step dt (spec §4.5). Appends a break to `breaks`. With
-  /// track_energy, adds the stored elastic energy to `strain` and the energy lost by slip and
-  /// breakage to `dissipated` [J/m].
-  template <bool track_energy>
+  /// track_energy, adds the energy lost by slip and breakage to `dissipated` [J/m] and, with
+  /// track_strain (the steps that evaluate the state energies, UpdateContext::energy_snapshot),
+  /// the stored elastic energy to `strain`.
+  template <bool track_energy, bool track_strain = track_energy>
   inline ContactForce update(std::size_t c, const PairKinematics& k, double dt,
                              std::vector<BondBreak>& breaks, double& strain, double& dissipated);
   /// Force update without energy bookkeeping.
@@ -139,7 +140,7 @@ private:
   std::vector<SmoothJointState> state_;
 };
 
-template <bool track_energy>
+template <bool track_energy, bool track_strain>
 inline ContactForce SmoothJointModel::update(std::size_t c, const PairKinematics& k, double dt,
                                              std::vector<BondBreak>& breaks, double& strain,
                                              double& dissipated) {
@@ -196,8 +197,9 @@ inline ContactForce SmoothJointModel::update(std::size_t c, const PairKinematics
       dissipated += std::abs(fs) * (std::abs(fs_trial) - std::abs(fs)) / ks;
     else if (lost == 0)
       dissipated += 0.5 * (fs_trial * fs_trial - fs * fs) / ks;
-    if (fn != 0.0 || fs != 0.0) {
-      strain += 0.5 * (fn * fn / kn + fs * fs / ks);
+    if constexpr (track_strain) {
+      if (fn != 0.0 || fs != 0.0)
+        strain += 0.5 * (fn * fn / kn + fs * fs / ks);
     }
   }
   dn_[c] = dn;
