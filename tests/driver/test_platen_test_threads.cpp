@@ -55,3 +55,26 @@ TEST_CASE("a count that starts to pay is taken at the next trial") {
   drive(g, 2 * ThreadGovernor::max_interval, 1e-3, 6e-4);
   CHECK(g.threads() == 2);
 }
+
+TEST_CASE("a raised bound (the other specimens finished) is taken at once and kept if it pays") {
+  ThreadGovernor g(1); // shares the process: one thread
+  drive(g, 5000, 1e-3, 6e-4);
+  CHECK(g.threads() == 1);
+  g.set_max_threads(2); // the other slot ran out of specimens
+  CHECK(g.threads() == 2);
+  const std::int64_t steps = 50000;
+  CHECK(drive(g, steps, 1e-3, 6e-4) > steps * 95 / 100);
+  CHECK(g.threads() == 2);
+  g.set_max_threads(2); // unchanged: no restart
+  CHECK(g.threads() == 2);
+}
+
+TEST_CASE("a raised bound that does not pay is dropped") {
+  ThreadGovernor g(1);
+  g.set_max_threads(2);
+  drive(g, 1000, 1e-3, 6e-3);
+  CHECK(g.threads() == 1);
+  g.set_max_threads(1); // lowered: one thread, no trials
+  CHECK(g.threads() == 1);
+  CHECK(drive(g, 10000, 1e-3, 6e-4) == 0);
+}

@@ -5,7 +5,9 @@
 
 #include <doctest/doctest.h>
 
+#include <atomic>
 #include <mutex>
+#include <thread>
 #include <vector>
 
 using stratum::driver::SpecimenTask;
@@ -43,4 +45,37 @@ TEST_CASE("run_specimens tells each job whether it shares the process and the ra
       CHECK(t.dem_threads(0) == (n_jobs > 1 ? 1 : 2));
     }
   }
+}
+
+TEST_CASE("the last job of a shared run may take the cores of the slots that have finished") {
+  // Two slots, two jobs: job 0 is short, job 1 waits until job 0's slot has no more work and
+  // then reads its threads again (dem_threads_now), as a disc's loading does every 1024 steps.
+  stratum::driver::SpecimenSchedule s;
+  s.n_jobs = 2;
+  s.n_threads = 2;
+  std::atomic<bool> first_done{false};
+  std::mutex m;
+  int at_start = -1, at_end = -1, fixed = -1;
+  s.run = [&](const SpecimenTask& t) -> std::optional<std::string> {
+    if (t.index == 0) {
+      first_done = true;
+      return "ok";
+    }
+    const int start = t.dem_threads_now(0);
+    while (!first_done)
+      std::this_thread::yield();
+    // job 0's slot returns once the ledger is empty; wait for the count to drop
+    int now = t.dem_threads_now(0);
+    for (int i = 0; i < 200000 && now < 2; ++i) {
+      std::this_thread::yield();
+      now = t.dem_threads_now(0);
+    }
+    std::lock_guard lock(m);
+    at_start = start, at_end = now, fixed = t.dem_threads_now(1);
+    return "ok";
+  };
+  REQUIRE(stratum::driver::run_specimens(s).complete());
+  CHECK(at_start >= 1);
+  CHECK(at_end == 2); // both cores once the other slot is idle
+  CHECK(fixed == 1);  // run.dem_threads = 1 stays one thread
 }

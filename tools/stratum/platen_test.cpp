@@ -318,7 +318,8 @@ PlatenTestResult run_platen_test(dem::RockSimulation& sim, dem::CrackLog& log,
                                  const PlatenLoading& L, double cx, double half_width,
                                  const dem::StressRegion& region, const SampleExtra& extra,
                                  const std::function<void(const LoadSample&)>& progress,
-                                 const SpecimenCheckpoint& ck) {
+                                 const SpecimenCheckpoint& ck,
+                                 const std::function<int()>& dem_threads_now) {
   const auto t_start = std::chrono::steady_clock::now();
   auto wall_since_start = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
@@ -362,9 +363,10 @@ PlatenTestResult run_platen_test(dem::RockSimulation& sim, dem::CrackLog& log,
   const double t0 = st.t0;
   std::deque<StateCapture>& levels = st.levels;
   double last_checkpoint = 0.0; // wall seconds since t_start
-  // More than one DEM thread (run.dem_threads > 1, or 0 for a disc that runs alone): kept only
-  // while it is measured to be faster (platen_test_threads.hpp; the steps are the same bitwise).
-  ThreadGovernor threads(sim.settings().n_threads);
+  // More than one DEM thread (run.dem_threads > 1, or 0 for a disc that runs alone or outlives
+  // the run's other specimens, dem_threads_now): kept only while it is measured to be faster
+  // (platen_test_threads.hpp; the steps are the same bitwise).
+  ThreadGovernor threads(dem_threads_now ? dem_threads_now() : sim.settings().n_threads);
   for (std::int64_t& s = st.s;; ++s) {
     if (ck.enabled) {
       // At the start of a step the loop state is complete: a checkpoint here continues bitwise.
@@ -400,6 +402,8 @@ PlatenTestResult run_platen_test(dem::RockSimulation& sim, dem::CrackLog& log,
     // forces are the same bitwise; a row written at the stop between two samples carries the
     // energies of the last sample (it is post-peak: no quasi-static check reads it).
     const bool sample = s % L.sample_interval == 0;
+    if (dem_threads_now && (s & 1023) == 0)
+      threads.set_max_threads(dem_threads_now());
     sim.settings().n_threads = threads.threads();
     const auto step_start = std::chrono::steady_clock::now();
     sim.step(sample);

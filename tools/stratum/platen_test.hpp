@@ -120,7 +120,8 @@ PlatenTestResult run_platen_test(dem::RockSimulation& sim, dem::CrackLog& log,
                                  const PlatenLoading& loading, double cx, double half_width,
                                  const dem::StressRegion& stress_region, const SampleExtra& extra,
                                  const std::function<void(const LoadSample&)>& progress,
-                                 const SpecimenCheckpoint& checkpoint = {});
+                                 const SpecimenCheckpoint& checkpoint = {},
+                                 const std::function<int()>& dem_threads_now = {});
 
 /// What results.h5 records about the run besides the results (its /meta group).
 struct ResultsMeta {

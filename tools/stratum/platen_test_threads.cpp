@@ -12,6 +12,17 @@ void ThreadGovernor::switch_to_(int n) {
   sum_ = 0.0;
 }
 
+void ThreadGovernor::set_max_threads(int max_threads) {
+  const int m = max_threads > 1 ? max_threads : 1;
+  if (m == max_)
+    return;
+  max_ = m;
+  phase_ = Phase::kept;
+  interval_ = first_interval;
+  since_ = 0;
+  switch_to_(m);
+}
+
 void ThreadGovernor::record(double step_seconds) {
   if (max_ <= 1)
     return;

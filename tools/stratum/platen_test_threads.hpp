@@ -21,6 +21,11 @@ public:
   /// The thread count for the next step.
   int threads() const { return current_; }
 
+  /// A new upper bound (the cores a run's other specimens have left, SpecimenTask::
+  /// dem_threads_now): when it changes, the governor starts over on it as at construction (runs a
+  /// window on it, then tries one thread).
+  void set_max_threads(int max_threads);
+
   /// Records the wall time [s] of the step just run on threads(); may change threads().
   void record(double step_seconds);
 

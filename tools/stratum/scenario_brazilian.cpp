@@ -98,7 +98,8 @@ BrazilianInputs read_brazilian_inputs(Case& c) {
     c.fail("monitor.stress_radius", "must be at most D/4 (a centre measurement, spec §7.4)");
   in.vtk = c.boolean("output.vtk", true);
   // 0: every thread of the rank for a disc (or genesis) that runs alone
-  // (SpecimenTask::dem_threads). Not the default: on a shared machine whose other core is busy the
+  // (SpecimenTask::dem_threads), and for a disc's loading also the threads of the slots that have
+  // run out of discs (SpecimenTask::dem_threads_now: the last disc of a curve uses both cores). Not the default: on a shared machine whose other core is busy the
   // threads spin at every barrier (the 50 mm genesis took 124 s wall, 121 s CPU on 2 threads
   // against 20 s, 15 s on 1).
   in.dem_threads = static_cast<int>(c.integer("run.dem_threads", 1, 0, 256));
@@ -120,7 +121,8 @@ namespace {
 std::optional<DiscResult> run_disc(const BrazilianInputs& in, const dem::Packing& pk,
                                    std::size_t ia, std::size_t is,
                                    const std::filesystem::path& out_dir, int dt,
-                                   const std::function<void(const LoadSample&)>& progress) {
+                                   const std::function<void(const LoadSample&)>& progress,
+                                   const std::function<int()>& dem_threads_now) {
   const double beta = in.angles[ia];
   const std::int64_t seed = in.seeds[is];
   const double mean_r = 0.5 * in.genesis.min_radius * (1.0 + in.genesis.radius_ratio);
@@ -154,7 +156,7 @@ std::optional<DiscResult> run_disc(const BrazilianInputs& in, const dem::Packing
       dem::StressRegion::circle(in.genesis.center_x, in.genesis.center_y, in.stress_radius);
   const PlatenTestResult pr =
       run_platen_test(*sim, log, in.loading, in.genesis.center_x, 0.6 * in.genesis.diameter, region,
-                      nullptr, progress, ck);
+                      nullptr, progress, ck, dem_threads_now);
   if (ck.enabled && pr.stop_reason == "interrupted")
     return std::nullopt; // its checkpoint is written; no results until the restart finishes it
   DiscResult d;
@@ -457,8 +459,10 @@ BrazilianSetOutcome run_brazilian_set(const std::vector<BrazilianRun>& runs,
     };
     // One DEM thread when specimens share the process (see the top of this file).
     const int dt = t.dem_threads(in.dem_threads);
+    const int requested = in.dem_threads;
     const std::optional<DiscResult> r =
-        run_disc(in, *packings.packings[pj], d.ia, d.is, runs[d.run].out_dir, dt, progress);
+        run_disc(in, *packings.packings[pj], d.ia, d.is, runs[d.run].out_dir, dt, progress,
+                 [t, requested] { return t.dem_threads_now(requested); });
     if (!r || r->stop_reason == "interrupted")
       return std::nullopt; // incomplete: no result file, so a resume runs it again
     return disc_result_json(*r, label(t.index), fingerprints[d.run]);

@@ -58,7 +58,8 @@ struct JobOutcome {
 
 // Runs one job where it was handed out: the test hook, the job, the result file.
 JobOutcome execute(const SpecimenSchedule& s, std::size_t k, bool shares, int rank_threads,
-                   const std::vector<std::string>& fail_labels) {
+                   const std::vector<std::string>& fail_labels,
+                   const std::atomic<int>* working_slots) {
   JobOutcome o;
   try {
     const std::string label = s.label ? s.label(k) : std::to_string(k);
@@ -68,7 +69,9 @@ JobOutcome execute(const SpecimenSchedule& s, std::size_t k, bool shares, int ra
     });
     if (fail)
       throw std::runtime_error("failed on purpose (test hook STRATUM_TEST_FAIL_SPECIMENS)");
-    std::optional<std::string> r = s.run(SpecimenTask{k, shares, rank_threads});
+    SpecimenTask task{k, shares, rank_threads};
+    task.working_slots = working_slots;
+    std::optional<std::string> r = s.run(task);
     if (!r)
       return o;
     if (s.result_file) {
@@ -205,15 +208,28 @@ private:
   ScheduleOutcome outcome_;
 };
 
-// Runs `slot(i)` on n_slots threads (directly when 1: no parallel region, so the job's own
-// parallel regions are not nested).
+// Runs `slot(i, working)` on n_slots threads (directly when 1), `working` counting the slots that
+// have not returned yet. The slots are std::threads, not an OpenMP team: a job's own parallel
+// regions are then top-level regions of its thread, so a job that outlives the others can use
+// their cores (SpecimenTask::dem_threads_now). Nested in a team they ran 5.7x slower on two
+// threads than on one, the finished slot spinning at the team's barrier (a 20,000-element loop,
+// 2026-12-23). `slot` must not throw.
 template <class F> void on_slots(int n_slots, F&& slot) {
+  std::atomic<int> working{n_slots};
+  auto run = [&](int i) {
+    slot(i, static_cast<const std::atomic<int>*>(&working));
+    working.fetch_sub(1, std::memory_order_relaxed);
+  };
   if (n_slots <= 1) {
-    slot(0);
+    run(0);
     return;
   }
-#pragma omp parallel num_threads(n_slots)
-  slot(omp_get_thread_num());
+  std::vector<std::thread> threads;
+  threads.reserve(static_cast<std::size_t>(n_slots));
+  for (int i = 0; i < n_slots; ++i)
+    threads.emplace_back(run, i);
+  for (std::thread& t : threads)
+    t.join();
 }
 
 // Rank 0's worker threads.
@@ -221,14 +237,15 @@ void root_workers(const SpecimenSchedule& s, Ledger& ledger, int n_slots, int n_
                   const std::vector<std::string>& fail_labels) {
   std::mutex error_mutex;
   std::exception_ptr error; // from on_result: it must not leave the parallel region
-  on_slots(n_slots, [&](int) {
+  on_slots(n_slots, [&](int, const std::atomic<int>* working) {
     try {
       for (;;) {
         const std::int64_t k = ledger.take();
         if (k < 0)
           return;
-        ledger.record(static_cast<std::size_t>(k), 0,
-                      execute(s, static_cast<std::size_t>(k), n_slots > 1, n_threads, fail_labels));
+        ledger.record(
+            static_cast<std::size_t>(k), 0,
+            execute(s, static_cast<std::size_t>(k), n_slots > 1, n_threads, fail_labels, working));
       }
     } catch (...) {
       std::lock_guard lock(error_mutex);
@@ -245,7 +262,7 @@ void remote_workers(const SpecimenSchedule& s, int n_slots, int n_threads,
                     const std::vector<std::string>& fail_labels) {
   std::mutex mpi_mutex; // MPI_THREAD_SERIALIZED: one MPI call at a time in this process
   std::exception_ptr error;
-  on_slots(n_slots, [&](int slot) {
+  on_slots(n_slots, [&](int slot, const std::atomic<int>* working) {
     try {
       std::string request = "N " + std::to_string(slot) + "\n";
       for (;;) {
@@ -265,7 +282,8 @@ void remote_workers(const SpecimenSchedule& s, int n_slots, int n_threads,
         const std::int64_t k = std::stoll(reply->data);
         if (k < 0)
           return;
-        JobOutcome o = execute(s, static_cast<std::size_t>(k), n_slots > 1, n_threads, fail_labels);
+        JobOutcome o =
+            execute(s, static_cast<std::size_t>(k), n_slots > 1, n_threads, fail_labels, working);
         const char kind = o.kind == Kind::result ? 'R' : o.kind == Kind::failure ? 'F' : 'I';
         request = std::string(1, kind) + " " + std::to_string(slot) + " " + std::to_string(k) +
                   "\n" + o.text;

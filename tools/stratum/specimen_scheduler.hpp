@@ -23,6 +23,8 @@
 // Test hook (for tests/driver/test_mpi_sweep.cpp only, not a user setting): the environment
 // variable STRATUM_TEST_FAIL_SPECIMENS, a comma-separated list of job labels, makes those jobs
 // fail with an error before they run, so the failure path can be tested on a valid case.
+#include <algorithm>
+#include <atomic>
 #include <cstddef>
 #include <filesystem>
 #include <functional>
@@ -45,6 +47,17 @@ struct SpecimenTask {
   /// one-seed curve or a single disc, then uses all cores; results do not depend on it).
   int dem_threads(int requested) const {
     return shares_process ? 1 : requested > 0 ? requested : rank_threads;
+  }
+  /// Slots of this process still running specimens, this one included (nullptr: no count).
+  const std::atomic<int>* working_slots = nullptr;
+  /// The DEM threads the job may use at this moment: dem_threads(requested), and with
+  /// requested = 0 in a shared process also one per slot that has run out of specimens, so the
+  /// last specimens of a run use the cores the others left (read again during the job; results
+  /// do not depend on it).
+  int dem_threads_now(int requested) const {
+    if (!shares_process || requested != 0 || working_slots == nullptr)
+      return dem_threads(requested);
+    return std::max(1, rank_threads - working_slots->load(std::memory_order_relaxed) + 1);
   }
 };
 
