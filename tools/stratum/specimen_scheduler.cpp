@@ -211,9 +211,9 @@ private:
 // Runs `slot(i, working)` on n_slots threads (directly when 1), `working` counting the slots that
 // have not returned yet. The slots are std::threads, not an OpenMP team: a job's own parallel
 // regions are then top-level regions of its thread, so a job that outlives the others can use
-// their cores (SpecimenTask::dem_threads_now). Nested in a team they ran 5.7x slower on two
-// threads than on one, the finished slot spinning at the team's barrier (a 20,000-element loop,
-// 2026-12-23). `slot` must not throw.
+// their cores (SpecimenTask::dem_threads_now). Nested in a team, with the other slot idle at the
+// team's barrier, two threads ran a 20,000-element loop 3.4x slower than one; as top-level
+// regions of a std::thread, 1.6x faster (2026-12-23). `slot` must not throw.
 template <class F> void on_slots(int n_slots, F&& slot) {
   std::atomic<int> working{n_slots};
   auto run = [&](int i) {
@@ -236,7 +236,7 @@ template <class F> void on_slots(int n_slots, F&& slot) {
 void root_workers(const SpecimenSchedule& s, Ledger& ledger, int n_slots, int n_threads,
                   const std::vector<std::string>& fail_labels) {
   std::mutex error_mutex;
-  std::exception_ptr error; // from on_result: it must not leave the parallel region
+  std::exception_ptr error; // from on_result: it must not leave the slot's thread
   on_slots(n_slots, [&](int, const std::atomic<int>* working) {
     try {
       for (;;) {
