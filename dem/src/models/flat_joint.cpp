@@ -218,6 +218,26 @@ bool FlatJointModel::update_two_lanes_(std::size_t begin, std::size_t end, const
     std::array<std::uint32_t, chunk> open_list; // pass 1b: unbonded, no shear force stored
     std::array<std::uint8_t, chunk> done{};     // stored by pass 1 or 1b
     std::size_t n_list = 0, n_open = 0;
+    // Stores the lanes `take` of contacts (c, d): θ_b, the element shear forces, and the force and
+    // moments as update() assembles them (lever_arm_moments, with the interface couple mc).
+    auto store = [&](std::size_t c, std::size_t d, v2m take, v2d thb, v2d fs0, v2d fs1, v2d fn_sum,
+                     v2d fs_sum, v2d mc, v2d nx, v2d ny, v2d r1x, v2d r1y, v2d r2x, v2d r2y) {
+      const v2d fx = fn_sum * nx + fs_sum * -ny;
+      const v2d fy = fn_sum * ny + fs_sum * nx;
+      const v2d m2 = r2x * fy - r2y * fx + mc;
+      const v2d m1 = -(r1x * fy - r1y * fx) - mc;
+      const std::size_t cc[2] = {c, d};
+      for (int l = 0; l < 2; ++l) {
+        if (!take[l])
+          continue;
+        const std::size_t q = cc[l];
+        pthb[q] = thb[l];
+        pfs[2 * q] = fs0[l], pfs[2 * q + 1] = fs1[l];
+        double* o = out + 4 * q;
+        o[0] = fx[l], o[1] = fy[l], o[2] = m1[l], o[3] = m2[l];
+        done[q - cb] = 1;
+      }
+    };
     for (std::size_t c = cb; c < ce; ++c) {
       list[n_list] = static_cast<std::uint32_t>(c);
       n_list += (pst[2 * c] == bonded) & (pst[2 * c + 1] == bonded);
@@ -291,21 +311,7 @@ bool FlatJointModel::update_two_lanes_(std::size_t begin, std::size_t end, const
         const v2m once{-1, k + 1 < n_list ? -1 : 0};
         strain_lanes += lanes::select(~leaves & once, el_strain, zero);
       }
-      const v2d fx = fn_sum * nx + fs_sum * -ny;
-      const v2d fy = fn_sum * ny + fs_sum * nx;
-      const v2d m2 = r2x * fy - r2y * fx + mc;
-      const v2d m1 = -(r1x * fy - r1y * fx) - mc;
-      const std::size_t cc[2] = {c, d};
-      for (int l = 0; l < 2; ++l) {
-        if (leaves[l])
-          continue;
-        const std::size_t q = cc[l];
-        pthb[q] = thb[l];
-        pfs[2 * q] = fs_e[0][l], pfs[2 * q + 1] = fs_e[1][l];
-        double* o = out + 4 * q;
-        o[0] = fx[l], o[1] = fy[l], o[2] = m1[l], o[3] = m2[l];
-        done[q - cb] = 1;
-      }
+      store(c, d, ~leaves, thb, fs_e[0], fs_e[1], fn_sum, fs_sum, mc, nx, ny, r1x, r1y, r2x, r2y);
     }
     // Pass 1b: the unbonded contacts (gapped, slit or broken) whose interface is open over its
     // whole width, u(ξ) = θ_b ξ − g_s < 0 at all four element ends, and which carried no shear
@@ -341,21 +347,7 @@ bool FlatJointModel::update_two_lanes_(std::size_t begin, std::size_t end, const
         const v2d reach = r1 + r2 + std::max(erase_gap_ratio, 0.5) * lanes::select(r1 < r2, r1, r2);
         open &= ~(d2 > reach * reach);
       }
-      const v2d fx = zero * nx + zero * -ny;
-      const v2d fy = zero * ny + zero * nx;
-      const v2d m2 = r2x * fy - r2y * fx + zero;
-      const v2d m1 = -(r1x * fy - r1y * fx) - zero;
-      const std::size_t cc[2] = {c, d};
-      for (int l = 0; l < 2; ++l) {
-        if (!open[l])
-          continue;
-        const std::size_t q = cc[l];
-        pthb[q] = thb[l];
-        pfs[2 * q] = 0.0, pfs[2 * q + 1] = 0.0;
-        double* o = out + 4 * q;
-        o[0] = fx[l], o[1] = fy[l], o[2] = m1[l], o[3] = m2[l];
-        done[q - cb] = 1;
-      }
+      store(c, d, open, thb, zero, zero, zero, zero, zero, nx, ny, r1x, r1y, r2x, r2y);
     }
     for (std::size_t c = cb; c < ce; ++c)
       if (!done[c - cb])
