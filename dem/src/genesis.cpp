@@ -2,6 +2,7 @@
 
 #include "stratum/dem/parameter_check.hpp"
 #include "stratum/dem/simulation.hpp"
+#include "stratum/dem/thread_governor.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -191,7 +192,7 @@ class Packer {
 public:
   Packer(const GenesisParameters& gp, const std::vector<double>& x, const std::vector<double>& y,
          const std::vector<double>& r)
-      : gp_(gp), sim_(settings(gp)) {
+      : gp_(gp), sim_(settings(gp)), threads_(gp.adaptive_threads ? gp.n_threads : 1) {
     LinearModel grain{gp.effective_modulus, gp.stiffness_ratio, 0.0}; // frictionless (§6.1(4))
     sim_.linear_model() = grain;
     if (gp.shape == VesselShape::circle) {
@@ -263,7 +264,14 @@ public:
   // with the power P = F·v: downhill, v ← (1 − α) v + α |v| â (â = a/|a|, a = F/m_inertial);
   // uphill, all velocities are zeroed and α restarts. Sums in storage order: deterministic.
   void fire_step() {
-    sim_.step();
+    if (gp_.adaptive_threads && gp_.n_threads > 1) {
+      sim_.settings().n_threads = threads_.threads();
+      const auto t0 = std::chrono::steady_clock::now();
+      sim_.step();
+      threads_.record(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    } else {
+      sim_.step();
+    }
     ParticleStore& p = sim_.particles();
     const std::size_t n = p.size();
     double power = 0.0, v2 = 0.0, a2 = 0.0;
@@ -528,6 +536,7 @@ public:
 private:
   const GenesisParameters& gp_;
   LinearSimulation sim_;
+  ThreadGovernor threads_; // gp.adaptive_threads: the thread count of each step
   double fire_alpha_ = fire_alpha_start;
   int fire_downhill_ = 0;
 };

@@ -5,8 +5,9 @@
 #include "hdf5_output.hpp"
 #include "load_curve.hpp"
 #include "platen_test_speed.hpp"
-#include "platen_test_threads.hpp"
 #include "vtk_output.hpp"
+
+#include "stratum/dem/thread_governor.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -365,8 +366,8 @@ PlatenTestResult run_platen_test(dem::RockSimulation& sim, dem::CrackLog& log,
   double last_checkpoint = 0.0; // wall seconds since t_start
   // More than one DEM thread (run.dem_threads > 1, or 0 for a disc that runs alone or outlives
   // the run's other specimens, dem_threads_now): kept only while it is measured to be faster
-  // (platen_test_threads.hpp; the steps are the same bitwise).
-  ThreadGovernor threads(dem_threads_now ? dem_threads_now() : sim.settings().n_threads);
+  // (dem/thread_governor.hpp; the steps are the same bitwise).
+  dem::ThreadGovernor threads(dem_threads_now ? dem_threads_now() : sim.settings().n_threads);
   for (std::int64_t& s = st.s;; ++s) {
     if (ck.enabled) {
       // At the start of a step the loop state is complete: a checkpoint here continues bitwise.

@@ -97,12 +97,14 @@ BrazilianInputs read_brazilian_inputs(Case& c) {
   if (in.stress_radius > 0.25 * g.diameter)
     c.fail("monitor.stress_radius", "must be at most D/4 (a centre measurement, spec §7.4)");
   in.vtk = c.boolean("output.vtk", true);
-  // 0: every thread of the rank for a disc (or genesis) that runs alone
+  // 0 (default): every thread of the rank for a disc (or genesis) that runs alone
   // (SpecimenTask::dem_threads), and for a disc's loading also the threads of the slots that have
-  // run out of discs (SpecimenTask::dem_threads_now: the last disc of a curve uses both cores). Not the default: on a shared machine whose other core is busy the
-  // threads spin at every barrier (the 50 mm genesis took 124 s wall, 121 s CPU on 2 threads
-  // against 20 s, 15 s on 1).
-  in.dem_threads = static_cast<int>(c.integer("run.dem_threads", 1, 0, 256));
+  // run out of discs (SpecimenTask::dem_threads_now: the last disc of a curve uses both cores).
+  // Both the genesis and the loading time their steps and keep a second thread only while it is
+  // faster (dem::ThreadGovernor): on a shared machine whose other core is busy, two threads spin
+  // at every barrier (the 50 mm genesis took 124 s wall on 2 threads against 20 s on 1 before the
+  // genesis was governed).
+  in.dem_threads = static_cast<int>(c.integer("run.dem_threads", 0, 0, 256));
   in.checkpoint_interval = read_checkpoint_interval(c);
   c.finish();
   try {

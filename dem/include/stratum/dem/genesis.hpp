@@ -71,7 +71,10 @@ struct GenesisParameters {
   double max_floater_growth = 0.05; ///< largest relative radius growth of a floater per round [-]
   std::uint64_t seed = 1;           ///< packing seed
   int n_threads = 1;                ///< OpenMP threads (results do not depend on it)
-  bool verbose = false;             ///< progress lines on stderr
+  /// With n_threads > 1: the steps are timed and run on one thread while that is faster
+  /// (ThreadGovernor, thread_governor.hpp: a busy second core made two threads 6x slower).
+  bool adaptive_threads = true;
+  bool verbose = false; ///< progress lines on stderr
 
   /// Throws InvalidParameter naming the field for a bad value (non-positive size, R_max/R_min < 1,
   /// porosity outside (0.0931, 1): below the hexagonal limit no disc packing exists, ...).

@@ -1,8 +1,9 @@
 #pragma once
-// DEM threads of a platen test that runs alone (issue 4 acceptance 5: one disc on 2 cores).
+// The DEM thread count of a run whose steps are timed: a platen test's loading (issue 4
+// acceptance 5: one disc on 2 cores) and the genesis (GenesisParameters::adaptive_threads).
 //
-// A disc's step gives bitwise the same result for any thread count (simulation.hpp), so the count
-// may change from one step to the next. Two threads pay only when both get a core: on a shared
+// A step gives bitwise the same result for any thread count (simulation.hpp), so the count may
+// change from one step to the next. Two threads pay only when both get a core: on a shared
 // machine whose other core is busy they wait at every barrier and a 25 mm disc took 204 s wall on
 // two threads against 15 s on one (2026-12-12, load average 4; OMP_WAIT_POLICY=passive: 75 s).
 // ThreadGovernor therefore measures: it runs `window` steps on each count, keeps the faster, and
@@ -10,7 +11,7 @@
 // time the trial loses, so that a losing count costs a few windows per disc.
 #include <cstdint>
 
-namespace stratum::driver {
+namespace stratum::dem {
 
 class ThreadGovernor {
 public:
@@ -55,4 +56,4 @@ private:
   std::int64_t steps_parallel_ = 0;
 };
 
-} // namespace stratum::driver
+} // namespace stratum::dem

@@ -1,13 +1,13 @@
 // ctest-labels: unit
-// The DEM thread count of a platen test that runs alone (ThreadGovernor, platen_test_threads.hpp):
-// it keeps the count measured to be faster and tries the other one again later.
-#include "platen_test_threads.hpp"
+// The DEM thread count of a timed run (ThreadGovernor, stratum/dem/thread_governor.hpp): it keeps
+// the count measured to be faster and tries the other one again later.
+#include "stratum/dem/thread_governor.hpp"
 
 #include <doctest/doctest.h>
 
 #include <cstdint>
 
-using stratum::driver::ThreadGovernor;
+using stratum::dem::ThreadGovernor;
 
 namespace {
 // Runs `steps` steps whose wall time is t1 on one thread and t2 on more; returns the steps run on

@@ -1,8 +1,8 @@
-#include "platen_test_threads.hpp"
+#include "stratum/dem/thread_governor.hpp"
 
 #include <algorithm>
 
-namespace stratum::driver {
+namespace stratum::dem {
 
 void ThreadGovernor::switch_to_(int n) {
   if (n != current_)
@@ -62,4 +62,4 @@ void ThreadGovernor::record(double step_seconds) {
   since_ = 0;
 }
 
-} // namespace stratum::driver
+} // namespace stratum::dem
