@@ -178,17 +178,23 @@ TEST_CASE("genesis: same seed gives the identical specimen; another seed another
   gp.stress_tolerance = 0.5;
   gp.n_threads = 1;
   const Packing a = pack_specimen(gp);
-  gp.n_threads = 2; // and the thread count does not matter
+  gp.n_threads = 2; // and the thread count does not matter: fixed, or changed per step
+  gp.adaptive_threads = false;
   const Packing b = pack_specimen(gp);
+  gp.adaptive_threads = true; // the ThreadGovernor's choice, which may switch between 1 and 2
+  const Packing b2 = pack_specimen(gp);
   gp.seed = 7;
   const Packing c = pack_specimen(gp);
-  REQUIRE(a.x.size() == b.x.size());
-  bool identical = true;
-  for (std::size_t i = 0; i < a.x.size(); ++i) {
-    identical = identical && a.x[i] == b.x[i] && a.y[i] == b.y[i] && a.radius[i] == b.radius[i];
+  for (const Packing* q : {&b, &b2}) {
+    REQUIRE(a.x.size() == q->x.size());
+    bool identical = true;
+    for (std::size_t i = 0; i < a.x.size(); ++i) {
+      identical =
+          identical && a.x[i] == q->x[i] && a.y[i] == q->y[i] && a.radius[i] == q->radius[i];
+    }
+    CHECK(identical); // bitwise
+    CHECK(a.report.n_steps == q->report.n_steps);
   }
-  CHECK(identical); // bitwise
-  CHECK(a.report.n_steps == b.report.n_steps);
   CHECK((c.x.size() != a.x.size() || c.x[0] != a.x[0]));
 }
 
