@@ -9,9 +9,10 @@
 // loaded between two frictionless platens (platen_test.hpp); σ_t = 2 F_peak/(π D) ([P] Eq. 1, t = 1
 // in 2D), NFS = σ_β / max σ_β ([P] Eq. 2), mean ± sd over seeds, FJ/SJ × tension/shear crack counts
 // (per element, spec §7.5), the pattern LA/NLA/MF (spec §7.6, fracture_pattern.hpp) and the trend
-// I–V (nfs_trend.hpp). Specimens run in parallel (OpenMP over specimens, the DEM single-threaded
-// per specimen when there are at least as many specimens as threads); every result depends only on
-// the inputs, not on the thread count (the DEM core is deterministic for any thread count).
+// I–V (nfs_trend.hpp). Specimens run in parallel (one thread per specimen slot, the DEM
+// single-threaded per specimen while specimens share the process, run.dem_threads below); every
+// result depends only on the inputs, not on the thread count (the DEM core is deterministic for
+// any thread count).
 #include "scenario_brazilian.hpp"
 
 #include "fracture_pattern.hpp"

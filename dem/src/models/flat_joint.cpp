@@ -168,7 +168,8 @@ bool FlatJointModel::update_one_(std::size_t c, const ParticleStore& p, std::uin
 }
 
 // N_r = 2, two contacts per instruction (lanes.hpp) for the contacts whose two elements are both
-// bonded (most of a specimen before it cracks), update() for the others.
+// bonded (most of a specimen before it cracks) and for the open unbonded ones (pass 1b below: the
+// gapped pairs), update() for the others.
 //
 // Pass 1 takes the all-bonded contacts of a chunk in pairs and does update()'s arithmetic lane by
 // lane in the same order, so forces and history are bitwise update()'s. A lane whose contact
@@ -177,7 +178,8 @@ bool FlatJointModel::update_one_(std::size_t c, const ParticleStore& p, std::uin
 // contact order, so the breaks keep their order and the energy lost is summed in update()'s
 // order: an elastic bonded element's term, ½ (F_s,trial² − F_s²)/(k_s w) with F_s = F_s,trial, is
 // +0 exactly, and adding +0 leaves the sum (which starts at +0 and adds no negative terms)
-// bitwise unchanged, so pass 1 need not add it. All-bonded contacts are never erased.
+// bitwise unchanged, so pass 1 need not add it. All-bonded contacts are never erased. With
+// track_strain (snapshot steps) pass 1 also sums its contacts' elastic energy per lane.
 template <bool track_energy, bool track_strain>
 bool FlatJointModel::update_two_lanes_(std::size_t begin, std::size_t end, const ParticleStore& p,
                                        const std::uint32_t* __restrict i1,
