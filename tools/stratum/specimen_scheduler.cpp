@@ -213,7 +213,7 @@ private:
 // regions are then top-level regions of its thread, so a job that outlives the others can use
 // their cores (SpecimenTask::dem_threads_now). Nested in a team, with the other slot idle at the
 // team's barrier, two threads ran a 20,000-element loop 3.4x slower than one; as top-level
-// regions of a std::thread, 1.6x faster (2026-12-23). `slot` must not throw.
+// regions of a std::thread, 1.5x faster (2026-12-23). `slot` must not throw.
 template <class F> void on_slots(int n_slots, F&& slot) {
   std::atomic<int> working{n_slots};
   auto run = [&](int i) {
