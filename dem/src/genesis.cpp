@@ -264,14 +264,10 @@ public:
   // with the power P = F·v: downhill, v ← (1 − α) v + α |v| â (â = a/|a|, a = F/m_inertial);
   // uphill, all velocities are zeroed and α restarts. Sums in storage order: deterministic.
   void fire_step() {
-    if (gp_.adaptive_threads && gp_.n_threads > 1) {
-      sim_.settings().n_threads = threads_.threads();
-      const auto t0 = std::chrono::steady_clock::now();
+    if (gp_.adaptive_threads && gp_.n_threads > 1)
+      threads_.timed_step(sim_.settings().n_threads, [&] { sim_.step(); });
+    else
       sim_.step();
-      threads_.record(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-    } else {
-      sim_.step();
-    }
     ParticleStore& p = sim_.particles();
     const std::size_t n = p.size();
     double power = 0.0, v2 = 0.0, a2 = 0.0;

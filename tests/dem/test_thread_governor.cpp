@@ -78,3 +78,15 @@ TEST_CASE("a raised bound that does not pay is dropped") {
   CHECK(g.threads() == 1);
   CHECK(drive(g, 10000, 1e-3, 6e-4) == 0);
 }
+
+TEST_CASE("timed_step runs the step once on the governor's count") {
+  ThreadGovernor g(2);
+  int n_threads = 0, calls = 0;
+  g.timed_step(n_threads, [&] { ++calls; });
+  CHECK(calls == 1);
+  CHECK(n_threads == 2);
+  ThreadGovernor one(1);
+  one.timed_step(n_threads, [&] { ++calls; });
+  CHECK(calls == 2);
+  CHECK(n_threads == 1);
+}

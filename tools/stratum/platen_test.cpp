@@ -405,11 +405,7 @@ PlatenTestResult run_platen_test(dem::RockSimulation& sim, dem::CrackLog& log,
     const bool sample = s % L.sample_interval == 0;
     if (dem_threads_now && (s & 1023) == 0)
       threads.set_max_threads(dem_threads_now());
-    sim.settings().n_threads = threads.threads();
-    const auto step_start = std::chrono::steady_clock::now();
-    sim.step(sample);
-    threads.record(
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - step_start).count());
+    threads.timed_step(sim.settings().n_threads, [&] { sim.step(sample); });
     const auto& wt = sim.walls()[top];
     const auto& wb = sim.walls()[bot];
     const double f_top = wt.force_y, f_bot = -wb.force_y;

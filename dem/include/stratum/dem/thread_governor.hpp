@@ -9,6 +9,7 @@
 // ThreadGovernor therefore measures: it runs `window` steps on each count, keeps the faster, and
 // tries the other again after `interval` steps, the interval doubling (up to `max_interval`) each
 // time the trial loses, so that a losing count costs a few windows per disc.
+#include <chrono>
 #include <cstdint>
 
 namespace stratum::dem {
@@ -29,6 +30,15 @@ public:
 
   /// Records the wall time [s] of the step just run on threads(); may change threads().
   void record(double step_seconds);
+
+  /// One governed step: sets `n_threads` (the simulation's SimulationSettings::n_threads) to
+  /// threads(), runs `step` and records its wall time.
+  template <class Step> void timed_step(int& n_threads, Step&& step) {
+    n_threads = current_;
+    const auto t0 = std::chrono::steady_clock::now();
+    step();
+    record(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
 
   static constexpr int window = 100;                   ///< steps timed per count and trial
   static constexpr std::int64_t first_interval = 4000; ///< steps between trials after a switch
