@@ -33,6 +33,11 @@ run() { # name case args...
   local name=$1 case_file=$2; shift 2
   if [ -f "$out/$name/summary.json" ]; then echo "== $name: done"; return 0; fi
   echo "== $name: $bin run $case_file --out $out/$name $*"
+  # The host's state before the run: load averages and the cross-core round trip [ns], on which
+  # the two-thread speed depends (stratum bench cores; docs/benchmarks.md).
+  local rt
+  rt=$("$bin" bench cores --repeats 1 2>/dev/null | tail -1 | sed -n 's/.*"round_trip_ns_min": \([0-9.]*\).*/\1/p')
+  echo "$name $(cut -d" " -f1-3 /proc/loadavg) ${rt:-nan}" >> "$out/loadavg.log"
   local t0=$(date +%s)
   "$bin" run "$case_file" --out "$out/$name" "$@" > "$out/$name.log" 2>&1
   local rc=$?
@@ -62,4 +67,8 @@ done
 run perf_disc50 "$B/basic.toml" --set "test.seeds=[1]" --set 'test.angles=["90 deg"]' --set output.vtk=false
 run perf_disc50_half_speed "$B/basic.toml" --set "test.seeds=[1]" --set 'test.angles=["90 deg"]' --set output.vtk=false --set 'loading.platen_velocity="0.025 m/s"'
 run perf_curve50 "$B/basic.toml" --set "test.seeds=[1]" --set output.vtk=false
-python3 "$root/tools/validation_report.py" "$out" "$root/docs/validation.md" $([ $full = 1 ] && echo --full)
+# 4 at the paper size: four seeds at beta = 90 deg, at v and v/2 (one disc's change scatters by a few %).
+speed50=(--set 'test.seeds=[1,2,3,4]' --set 'test.angles=["90 deg"]' --set output.vtk=false)
+run speed50_ref "$B/basic.toml" "${speed50[@]}"
+run speed50_half_speed "$B/basic.toml" "${speed50[@]}" --set 'loading.platen_velocity="0.025 m/s"'
+/usr/bin/python3 "$root/tools/validation_report.py" "$out" "$root/docs/validation.md" $([ $full = 1 ] && echo --full)

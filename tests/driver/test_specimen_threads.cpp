@@ -7,6 +7,8 @@
 
 #include <atomic>
 #include <mutex>
+#include <stdexcept>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -78,4 +80,44 @@ TEST_CASE("the last job of a shared run may take the cores of the slots that hav
   CHECK(at_start >= 1);
   CHECK(at_end == 2); // both cores once the other slot is idle
   CHECK(fixed == 1);  // run.dem_threads = 1 stays one thread
+}
+
+TEST_CASE("specimens_per_thread puts that many jobs per thread in flight") {
+  // Two threads, two specimens per thread, six jobs: four run at once (each told it shares the
+  // process, so one DEM thread), never more; the result does not depend on the slot count.
+  for (const int per_thread : {1, 2}) {
+    CAPTURE(per_thread);
+    stratum::driver::SpecimenSchedule s;
+    s.n_jobs = 6;
+    s.n_threads = 2;
+    s.specimens_per_thread = per_thread;
+    std::atomic<int> running{0}, most{0}, arrived{0};
+    s.run = [&](const SpecimenTask& t) -> std::optional<std::string> {
+      const int now = ++running;
+      int seen = most.load();
+      while (now > seen && !most.compare_exchange_weak(seen, now)) {
+      }
+      // The first jobs wait (bounded) until every slot has one, so the count of slots shows.
+      ++arrived;
+      for (int i = 0; i < 200000 && t.index < 4 && arrived.load() < 2 * per_thread; ++i)
+        std::this_thread::yield();
+      CHECK(t.shares_process);
+      CHECK(t.dem_threads(0) == 1);
+      --running;
+      return "job " + std::to_string(t.index);
+    };
+    const auto o = stratum::driver::run_specimens(s);
+    REQUIRE(o.complete());
+    CHECK(most.load() == 2 * per_thread);
+    for (std::size_t k = 0; k < 6; ++k)
+      CHECK(o.results[k] == "job " + std::to_string(k));
+  }
+}
+
+TEST_CASE("specimens_per_thread below 1 is a programming error") {
+  stratum::driver::SpecimenSchedule s;
+  s.n_jobs = 1;
+  s.specimens_per_thread = 0;
+  s.run = [](const SpecimenTask&) -> std::optional<std::string> { return "ok"; };
+  CHECK_THROWS_AS(stratum::driver::run_specimens(s), std::logic_error);
 }

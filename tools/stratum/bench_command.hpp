@@ -48,7 +48,27 @@ inline int run_selected_benchmark(CLI::App* bench) {
   throw std::runtime_error("bench: no benchmark selected");
 }
 
+/// A JSON document on one line (the last line of a benchmark's output is machine-read).
+inline std::string one_line(const std::string& doc) {
+  std::string out;
+  bool skip_space = false;
+  for (char c : doc) {
+    if (c == '\n') {
+      skip_space = true;
+      continue;
+    }
+    if (skip_space && c == ' ')
+      continue;
+    skip_space = false;
+    out += c;
+  }
+  return out;
+}
+
 /// `stratum bench dem` (bench_dem.cpp).
 void register_bench_dem_command(CLI::App& app);
+
+/// `stratum bench cores` (bench_cores.cpp).
+void register_bench_cores_command(CLI::App& app);
 
 } // namespace stratum::driver

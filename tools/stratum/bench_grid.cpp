@@ -38,23 +38,6 @@ struct CholmodBenchOptions {
   int threads = 1;
 };
 
-// The JSON document on one line (the last line of a benchmark's output is machine-read).
-std::string one_line(const std::string& doc) {
-  std::string out;
-  bool skip_space = false;
-  for (char c : doc) {
-    if (c == '\n') {
-      skip_space = true;
-      continue;
-    }
-    if (skip_space && c == ' ')
-      continue;
-    skip_space = false;
-    out += c;
-  }
-  return out;
-}
-
 // A ring grid with about n zones, n_around = 3 n_radial (zones roughly square with grading 4).
 continuum::ElasticHoleSpec bench_spec(long n_zones) {
   continuum::ElasticHoleSpec s;

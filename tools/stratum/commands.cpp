@@ -27,6 +27,7 @@ void register_commands(CLI::App& app) {
   register_check_command(app, actions()["check"]);
   register_calibrate_command(app, actions()["calibrate"]);
   register_bench_dem_command(app);
+  register_bench_cores_command(app);
   register_bench_grid_command(app);
   actions()["bench"] = [&app] { return run_selected_benchmark(bench_command(app)); };
 }

@@ -9,8 +9,8 @@
 // loaded between two frictionless platens (platen_test.hpp); σ_t = 2 F_peak/(π D) ([P] Eq. 1, t = 1
 // in 2D), NFS = σ_β / max σ_β ([P] Eq. 2), mean ± sd over seeds, FJ/SJ × tension/shear crack counts
 // (per element, spec §7.5), the pattern LA/NLA/MF (spec §7.6, fracture_pattern.hpp) and the trend
-// I–V (nfs_trend.hpp). Specimens run in parallel (one thread per specimen slot, the DEM
-// single-threaded per specimen while specimens share the process, run.dem_threads below); every
+// I–V (nfs_trend.hpp). Specimens run in parallel (run.specimens_per_thread slots per thread, the
+// DEM single-threaded per specimen while specimens share the process, run.dem_threads below); every
 // result depends only on the inputs, not on the thread count (the DEM core is deterministic for
 // any thread count).
 #include "scenario_brazilian.hpp"
@@ -106,6 +106,13 @@ BrazilianInputs read_brazilian_inputs(Case& c) {
   // at every barrier (the 50 mm genesis took 124 s wall on 2 threads against 20 s on 1 before the
   // genesis was governed).
   in.dem_threads = static_cast<int>(c.integer("run.dem_threads", 0, 0, 256));
+  // Discs in flight per thread (default 2): a 7-angle 50 mm curve on 2 cores took 147.6 s with
+  // four discs at a time on one thread each, against 155.7 s with two at a time and the last disc
+  // alone on both cores, with the host in its slow state (cross-core round trip ~350 ns, when a
+  // second thread gains nothing; docs/validation.md §5). The discs end together instead of in
+  // four rounds; the per-disc wall times in the summary are those of discs that shared a core.
+  in.specimens_per_thread =
+      static_cast<int>(c.integer("run.specimens_per_thread", in.specimens_per_thread, 1, 16));
   in.checkpoint_interval = read_checkpoint_interval(c);
   c.finish();
   try {
@@ -438,6 +445,9 @@ BrazilianSetOutcome run_brazilian_set(const std::vector<BrazilianRun>& runs,
   std::atomic<std::size_t> n_done{0};
   SpecimenSchedule s;
   s.n_jobs = discs.size();
+  // The runs of a sweep share one schedule: the first run's value (scheduling only; the results
+  // do not depend on it).
+  s.specimens_per_thread = runs.empty() ? 1 : runs.front().inputs->specimens_per_thread;
   s.known = known;
   s.label = label;
   s.result_file = result_file;

@@ -31,6 +31,8 @@ struct BrazilianInputs {
   bool vtk = true;
   /// DEM threads of a specimen when specimens do not fill the threads (0: all of the rank's)
   int dem_threads = 1;
+  /// Discs in flight per thread of the rank (SpecimenSchedule::specimens_per_thread)
+  int specimens_per_thread = 2;
   double checkpoint_interval = 1800.0; ///< output.checkpoint_interval: wall seconds (0 = on signal)
   /// Checkpoints and restart (checkpoint_state.hpp): set by the scenario's run() from the options;
   /// disabled for runs built in code (sweeps, tests), which then just stop on a signal.

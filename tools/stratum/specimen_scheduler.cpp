@@ -344,8 +344,12 @@ ScheduleOutcome run_specimens(const SpecimenSchedule& s) {
     if (s.known.empty() || !s.known[k])
       pending.push_back(k);
   const int n_threads = s.n_threads > 0 ? s.n_threads : std::max(1, omp_get_max_threads());
+  if (s.specimens_per_thread < 1)
+    throw std::logic_error("run_specimens: specimens_per_thread must be >= 1");
   const int n_slots = static_cast<int>(std::max<std::size_t>(
-      1, std::min<std::size_t>(static_cast<std::size_t>(n_threads), pending.size())));
+      1, std::min<std::size_t>(static_cast<std::size_t>(n_threads) *
+                                   static_cast<std::size_t>(s.specimens_per_thread),
+                               pending.size())));
   const std::vector<std::string> fail_labels = labels_to_fail();
 
   if (mpi::size() == 1) {

@@ -1,7 +1,8 @@
 #pragma once
 // Runs the independent specimens of a run (issue 10): jobs 0..n-1, each returning its result as a
 // string, spread over the MPI ranks (mpi_context.hpp) with dynamic load balancing and, inside a
-// rank, over its OpenMP threads as before MPI (one specimen per thread, schedule(dynamic)).
+// rank, over slots (std::threads, SpecimenSchedule::specimens_per_thread per thread of the rank)
+// that each take the next job when they finish one.
 //
 // Dynamic over ranks: rank 0 hands out job indices on request, in index order, so a rank that
 // finishes a cheap specimen asks for the next one at once (specimens differ in cost by 2x and
@@ -84,6 +85,12 @@ struct SpecimenSchedule {
   bool results_on_every_rank = false;
   /// Threads of this rank (0: omp_get_max_threads() of the calling thread).
   int n_threads = 0;
+  /// Specimens in flight per thread of the rank: min(pending jobs, specimens_per_thread x
+  /// n_threads) slots, each job on one thread until only it is left. 2 for a Brazilian curve:
+  /// seven equal discs on two cores then end together (3.5 disc times) instead of in four rounds
+  /// whose last disc runs alone and gains from a second thread only when the host's cross-core
+  /// round trip is short (scenario_brazilian.cpp).
+  int specimens_per_thread = 1;
   /// Called on rank 0 for each job completed in this run with its result and the rank that ran
   /// it, one call at a time (log lines).
   std::function<void(std::size_t, const std::string&, int)> on_result;
