@@ -1,6 +1,7 @@
 #include "stratum/dem/models/flat_joint.hpp"
 
 #include "stratum/dem/parameter_check.hpp"
+#include "stratum/dem/thread_split.hpp"
 
 #include "../lanes.hpp"
 
@@ -392,8 +393,11 @@ void FlatJointBatch::update(const ParticleStore& p, double dt, const UpdateConte
   const std::size_t n = pairs.size();
   // Fixed blocks (independent of the thread count) with their own break lists and energy sums,
   // combined in block order: the results and the crack log are the same for any thread count.
-  // The block size is even, so that the two-lane loop pairs the same contacts for any split.
-  constexpr std::size_t block = 1024;
+  // The block size is even, so that the two-lane loop pairs the same contacts for any split, and
+  // it is the lanes' chunk, so each chunk pairs the contacts it paired in blocks of 1024. The
+  // blocks go to the threads by the batch's measured split (thread_split.hpp): with an even
+  // split of 1024-contact blocks a 50 mm disc's 17 blocks went 9 / 8 to the two threads.
+  constexpr std::size_t block = 256;
   const std::size_t n_blocks = (n + block - 1) / block;
   if (block_breaks_.size() < n_blocks) {
     block_breaks_.resize(n_blocks);
@@ -405,8 +409,7 @@ void FlatJointBatch::update(const ParticleStore& p, double dt, const UpdateConte
   std::uint8_t* erase = pairs.erase_flag.data();
   const double erase_ratio = erase_gap_ratio;
   const bool energy_on = ctx.track_energy, snapshot = ctx.energy_snapshot;
-#pragma omp parallel for num_threads(ctx.n_threads) schedule(static)
-  for (std::size_t blk = 0; blk < n_blocks; ++blk) {
+  for_each_block(n_blocks, ctx.n_threads, ctx.split, [&](std::size_t blk) {
     std::vector<BondBreak>& br = block_breaks_[blk];
     br.clear();
     double strain = 0.0, dissipated = 0.0;
@@ -422,7 +425,7 @@ void FlatJointBatch::update(const ParticleStore& p, double dt, const UpdateConte
       block_erase_[blk] = 1;
     block_sums_[2 * blk] = strain;
     block_sums_[2 * blk + 1] = dissipated;
-  }
+  });
   combine_block_results(n_blocks, block_sums_, block_erase_, block_breaks_, energy, pairs,
                         last_breaks_, crack_log, ctx);
 }

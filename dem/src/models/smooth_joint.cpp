@@ -1,6 +1,7 @@
 #include "stratum/dem/models/smooth_joint.hpp"
 
 #include "stratum/dem/parameter_check.hpp"
+#include "stratum/dem/thread_split.hpp"
 
 #include <array>
 #include <numbers>
@@ -113,8 +114,9 @@ void SmoothJointBatch::update(const ParticleStore& p, double dt, const UpdateCon
                               ForceSpan out, BatchEnergy& energy) {
   const std::size_t n = pairs.size();
   // Fixed blocks with their own break lists and energy sums, combined in block order (the same
-  // for any thread count), as in FlatJointBatch::update.
-  constexpr std::size_t block = 1024;
+  // for any thread count), on the batch's measured split, as in FlatJointBatch::update (a disc's
+  // ~1,000 joints were one block of 1024, so one thread ran them while the other waited).
+  constexpr std::size_t block = 256;
   const std::size_t n_blocks = (n + block - 1) / block;
   if (block_breaks_.size() < n_blocks) {
     block_breaks_.resize(n_blocks);
@@ -126,8 +128,7 @@ void SmoothJointBatch::update(const ParticleStore& p, double dt, const UpdateCon
   std::uint8_t* erase = pairs.erase_flag.data();
   const double erase_ratio = erase_gap_ratio;
   const bool energy_on = ctx.track_energy, snapshot = ctx.energy_snapshot;
-#pragma omp parallel for num_threads(ctx.n_threads) schedule(static)
-  for (std::size_t blk = 0; blk < n_blocks; ++blk) {
+  for_each_block(n_blocks, ctx.n_threads, ctx.split, [&](std::size_t blk) {
     std::vector<BondBreak>& br = block_breaks_[blk];
     br.clear();
     double strain = 0.0, dissipated = 0.0;
@@ -152,7 +153,7 @@ void SmoothJointBatch::update(const ParticleStore& p, double dt, const UpdateCon
     }
     block_sums_[2 * blk] = strain;
     block_sums_[2 * blk + 1] = dissipated;
-  }
+  });
   combine_block_results(n_blocks, block_sums_, block_erase_, block_breaks_, energy, pairs,
                         last_breaks_, crack_log, ctx);
 }
