@@ -263,7 +263,7 @@ def main():
     w("## 5. Performance (target: one disc < 20 s, a 7-angle curve with one seed < 2.5 min on 2 cores)\n")
     if c0:
         w(f"7-angle curve, {len(c0['seeds'])} seed(s), {'50' if full else '25'} mm disc: {c0['wall_s']:.1f} s wall including genesis "
-          f"(slowest disc {c0['disc_wall_s_max']:.1f} s, two discs in parallel).")
+          f"(slowest disc {c0['disc_wall_s_max']:.1f} s, four discs in flight on the two cores, run.specimens_per_thread = 2).")
     p = load(out, "perf_disc50")
     if p:
         d = p["specimens"][0]
@@ -277,7 +277,7 @@ def main():
     if c50:
         gen = max(d["genesis_wall_s"] for d in c50["specimens"])
         w(f" 7-angle curve, one seed, 50 mm discs: {c50['wall_s']:.1f} s wall including {gen:.1f} s genesis "
-          f"(slowest disc {c50['disc_wall_s_max']:.1f} s, {c50['steps']} steps in all, two discs in parallel"
+          f"(slowest disc {c50['disc_wall_s_max']:.1f} s, {c50['steps']} steps in all, four discs in flight on the two cores, run.specimens_per_thread = 2"
           f"{round_trip_of(out, 'perf_curve50')}; target < 150 s: {'met' if c50['wall_s'] < 150 else 'MISSED'}).")
     w("\n")
     w("## Notes: how the figures were made, what was tried, what is missing\n")
@@ -319,19 +319,28 @@ def main():
       "partly closed or slipping (scalar), the smooth joints and the Verlet pairs. The loop's monitoring "
       "(moving averages, stress, samples) is below 1 %. The genesis (7-11 s) is ~43,500 steps, most of them "
       "the relaxations before each sigma_0 measurement.")
-    w("- What the speed-up work did (sessions 6-9; each step byte-identical in forces, cracks and load curves; "
+    w("- What the speed-up work did (sessions 6-10; each step byte-identical in forces, cracks and load curves; "
       "`tests/dem/test_flat_joint.cpp` checks the lane passes against `update()` bit for bit). One 50 mm disc, "
       "seed 1, beta = 90 deg: 87 s (session 6: 67.2 s loading + 19.8 s genesis, one thread) -> 61.1 s (one "
       "thread) / 36.6 s (two) after the bonded flat joints ran in lanes and the strain energy was evaluated on "
       "sample steps only -> 47.2 s (one thread) / 30.7 s (two) after the open unbonded flat joints and the "
       "sample steps ran in lanes too and the unbalanced-force ratio used sqrt, not hypot. The 7-angle curve, "
-      "one seed: 633.8 s -> 205.2 s -> 146.5 s. The specimen slots are `std::thread`s and each disc's genesis "
-      "and loading keep a second thread only while it measures faster (`dem::ThreadGovernor`, "
-      "`run.dem_threads = 0`, the default), so the last disc of a curve takes both cores.")
-    w("- Host dependence: two threads gain 1.5x on this VM when its cross-core round trip is ~170 ns and nothing "
-      "when it is ~380 ns (docs/benchmarks.md, sessions 7-9; the same binary, minutes apart), so the one-disc and "
-      "curve times of section 5 depend on the host's state during the run: in the slow state the curve takes "
-      "about its one-thread-per-disc time, 160 s.")
+      "one seed: 633.8 s -> 205.2 s -> 146.5 s (host in its fast state; ~160 s in its slow state) -> "
+      "139.8-145.6 s in either state with four discs in flight on the two cores (session 10, "
+      "`run.specimens_per_thread = 2`, the default: the seven discs end together after 3.5 disc times "
+      "instead of four rounds whose last disc runs alone; 146.2 s with 1 in the same hour). The "
+      "specimen slots are `std::thread`s and each disc's genesis and loading keep a second thread only "
+      "while it measures faster (`dem::ThreadGovernor`, `run.dem_threads = 0`, the default), so a disc "
+      "that runs alone, or the last one of a curve, takes both cores. Session 10 also put the flat and "
+      "smooth joints on 256-contact blocks with the measured thread split (they had 1024-contact blocks "
+      "split evenly, 9 / 8 blocks of a 50 mm disc's flat joints; a disc's ~1,000 smooth joints were one "
+      "block): one disc's loading 21.2-22.3 s against 22.0-23.1 s in the fast state's rounds, the same "
+      "in the slow state.")
+    w("- Host dependence: two threads gain 1.5x on this VM when its cross-core round trip is below ~170 ns "
+      "and nothing when it is 300-400 ns (docs/benchmarks.md, sessions 7-10; the same binary, minutes apart; "
+      "`stratum bench cores` measures it, and validate.sh logs it before each run). One 50 mm disc: 28.8-30.0 s "
+      "in the fast state (round trip ~90 ns, session 10), 43.5-46.1 s in the slow state; one thread: 47.2 s. "
+      "The one-disc figure of section 5 therefore depends on the host's state during that run.")
     w("- Tried and not kept: (1) platen speed 0.1 m/s per platen: the 50 mm disc gave sigma_t = 6.884 MPa against "
       "6.182 MPa at 0.05 m/s (+11.4 %, 46,928 steps), so the default stays 0.05 m/s. (2) The closed unbonded "
       "(slit) flat joints in the lanes as well: slower (41 against 36 s for the disc's loading), because most "

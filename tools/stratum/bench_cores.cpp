@@ -1,6 +1,8 @@
 // `stratum bench cores`: the round trip of one cache line between two pinned CPUs.
 //
-//   stratum bench cores [--cpus 0,1] [--round-trips 200000] [--repeats 3]
+//   stratum bench cores [--cpus A,B] [--round-trips 200000] [--repeats 3]
+//
+// Without --cpus: the first two CPUs this process may run on.
 //
 // Two DEM threads exchange cache lines at every barrier and wherever a contact's particles belong
 // to the other thread's range, so how much a second thread gains depends on this latency. On the
@@ -29,7 +31,7 @@ namespace stratum::driver {
 namespace {
 
 struct CoresBenchOptions {
-  std::vector<int> cpus{0, 1};
+  std::vector<int> cpus; ///< empty: the first two CPUs of the process's affinity set
   long round_trips = 200000;
   int repeats = 3;
 };
@@ -77,7 +79,25 @@ double round_trip_ns(const CoresBenchOptions& o) {
   return std::chrono::duration<double, std::nano>(t1 - t0).count() / double(n);
 }
 
-int run_cores_bench(const CoresBenchOptions& o) {
+// The first two CPUs of this process's affinity set (fewer when it has fewer).
+std::vector<int> first_two_cpus() {
+  std::vector<int> cpus;
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) != 0)
+    return {0, 1};
+  for (int c = 0; c < CPU_SETSIZE && cpus.size() < 2; ++c)
+    if (CPU_ISSET(c, &set))
+      cpus.push_back(c);
+  return cpus;
+}
+
+int run_cores_bench(CoresBenchOptions o) {
+  if (o.cpus.empty()) {
+    o.cpus = first_two_cpus();
+    if (o.cpus.size() < 2)
+      throw std::invalid_argument("bench cores: this process may run on one CPU only");
+  }
   if (o.cpus.size() != 2 || o.cpus[0] == o.cpus[1] || o.cpus[0] < 0 || o.cpus[1] < 0 ||
       o.cpus[0] >= CPU_SETSIZE || o.cpus[1] >= CPU_SETSIZE)
     throw std::invalid_argument("bench cores --cpus must name two different CPUs, e.g. 0,1");
@@ -111,7 +131,9 @@ void register_bench_cores_command(CLI::App& app) {
   auto o = std::make_shared<CoresBenchOptions>();
   CLI::App* sub = bench->add_subcommand(
       "cores", "cross-core round trip of one cache line (what a second DEM thread costs)");
-  sub->add_option("--cpus", o->cpus, "the two CPUs, e.g. 0,1")->delimiter(',')->expected(2);
+  sub->add_option("--cpus", o->cpus, "the two CPUs, e.g. 0,1 (default: the first two available)")
+      ->delimiter(',')
+      ->expected(2);
   sub->add_option("--round-trips", o->round_trips, "round trips per repeat")->capture_default_str();
   sub->add_option("--repeats", o->repeats, "repeats")->capture_default_str();
   add_benchmark(sub, [o] { return run_cores_bench(*o); });

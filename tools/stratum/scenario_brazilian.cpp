@@ -106,11 +106,11 @@ BrazilianInputs read_brazilian_inputs(Case& c) {
   // at every barrier (the 50 mm genesis took 124 s wall on 2 threads against 20 s on 1 before the
   // genesis was governed).
   in.dem_threads = static_cast<int>(c.integer("run.dem_threads", 0, 0, 256));
-  // Discs in flight per thread (default 2): a 7-angle 50 mm curve on 2 cores took 147.6 s with
-  // four discs at a time on one thread each, against 155.7 s with two at a time and the last disc
-  // alone on both cores, with the host in its slow state (cross-core round trip ~350 ns, when a
-  // second thread gains nothing; docs/validation.md §5). The discs end together instead of in
-  // four rounds; the per-disc wall times in the summary are those of discs that shared a core.
+  // Discs in flight per thread (default 2): a 7-angle 50 mm curve on 2 cores took 139.8 s with
+  // four discs at a time on one thread each, against 146.2 s with two at a time and the last disc
+  // alone on both cores (back to back; with a cross-core round trip of 300-400 ns a second thread
+  // gains nothing, docs/cases.md). The discs end together instead of in four rounds; the per-disc
+  // wall times in the summary are then those of discs that shared a core.
   in.specimens_per_thread =
       static_cast<int>(c.integer("run.specimens_per_thread", in.specimens_per_thread, 1, 16));
   in.checkpoint_interval = read_checkpoint_interval(c);
