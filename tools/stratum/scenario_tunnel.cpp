@@ -71,6 +71,7 @@
 #include "stratum/dem/crack_log.hpp"
 #include "stratum/dem/genesis.hpp"
 #include "stratum/dem/parameter_check.hpp"
+#include "stratum/dem/thread_governor.hpp"
 
 #include <algorithm>
 #include <array>
@@ -81,6 +82,7 @@
 #include <limits>
 #include <memory>
 #include <numbers>
+#include <omp.h>
 #include <sstream>
 #include <utility>
 
@@ -128,7 +130,7 @@ struct TunnelInputs {
   std::int64_t crack_window = 5000, equilibrium_max_steps = 60000, final_max_steps = 120000;
   bool vtk = true;
   std::int64_t output_interval = 5000; ///< excavation cycles between VTK snapshots (0: stages only)
-  int dem_threads = 1;
+  int dem_threads = 1; ///< run.dem_threads resolved (0 in the case: the rank's threads)
   double checkpoint_interval = 1800.0; ///< output.checkpoint_interval [s] (checkpoint_state.hpp)
 };
 
@@ -208,7 +210,11 @@ TunnelInputs read_inputs(Case& c) {
   in.vtk = c.boolean("output.vtk", true);
   in.output_interval = c.integer("output.interval", 5000, 0, 1'000'000'000);
   in.checkpoint_interval = read_checkpoint_interval(c);
-  in.dem_threads = static_cast<int>(c.integer("run.dem_threads", 1, 1, 256));
+  // 0 (default): the rank's threads. With more than one, the genesis and every DEM step (the
+  // installation, the coupled cycles) are timed and run on one thread while that is faster
+  // (dem::ThreadGovernor; the steps are bitwise the same for any count).
+  const auto dem_threads = static_cast<int>(c.integer("run.dem_threads", 0, 0, 256));
+  in.dem_threads = dem_threads > 0 ? dem_threads : std::max(1, omp_get_max_threads());
   g.n_threads = in.dem_threads;
   try {
     g.validate();
@@ -440,6 +446,11 @@ int run(Case& c, const RunOptions& options) {
     sim_ptr = dem::build_rock_specimen(pk, rp, rep);
   }
   dem::RockSimulation& sim = *sim_ptr;
+  // Every DEM step of the run, governed (run.dem_threads above).
+  dem::ThreadGovernor dem_governor(in.dem_threads);
+  auto dem_step = [&sim, &dem_governor] {
+    dem_governor.timed_step(sim.settings().n_threads, [&sim] { sim.step(); });
+  };
   const std::uint64_t genesis_steps = rep.n_steps;
   say("genesis done: " + std::to_string(sim.particles().size()) + " particles" +
       (bond_in_situ ? std::string(" (bonds at the in-situ stress)")
@@ -612,7 +623,7 @@ int run(Case& c, const RunOptions& options) {
                                        static_cast<double>(in.install_ramp_steps));
     servo.set_targets(f * in.sigma_x, f * in.sigma_y);
     servo.update();
-    sim.step();
+    dem_step();
     if (!options.quiet && install_steps % 5000 == 0) {
       char buf[200];
       std::snprintf(buf, sizeof buf, "stress installation: step %llu, %s, ratio %.2e, cracks %zu",
@@ -709,7 +720,7 @@ int run(Case& c, const RunOptions& options) {
           q.moment_applied[i] = f * released_m[id];
         }
       }
-      sim.step();
+      dem_step();
       if (bond_hold_steps > 200 && bond_hold_steps % 100 == 0 &&
           (released_fx.empty() || bond_hold_steps > nt) &&
           servo.max_stress_error() < in.install_tolerance && sim.unbalanced_force_ratio() < 1e-3)
@@ -813,9 +824,7 @@ int run(Case& c, const RunOptions& options) {
       p.vx[i] = p.vy[i] = p.omega[i] = 0.0; // calm once (spec §5.3)
   ck.attach_grid(grid); // a restart in the coupled stages: the grid's state, then the coupling's
   const coupling::CouplingState* restored = ck.coupling_state();
-  coupling::CoupledSystem system =
-      restored ? coupling::CoupledSystem(sim, grid, walls, coupling::CoupledSettings{}, *restored)
-               : coupling::CoupledSystem(sim, grid, walls);
+  coupling::CoupledSystem system(sim, dem_step, grid, walls, coupling::CoupledSettings{}, restored);
   ck.attach_system(system);
   ck.advance(TunnelPhase::coupled_equilibrium);
   grid_out = &grid, system_out = &system;
@@ -1160,6 +1169,7 @@ int run(Case& c, const RunOptions& options) {
       .field("coupled_steps", system.n_cycles())
       .field("timestep_s", system.timestep())
       .field("vtk_snapshots", n_snapshots)
+      .field("dem_threads", static_cast<std::int64_t>(in.dem_threads))
       .field("wall_s", ck.wall_before() + since());
   j.key("cost_s")
       .begin_object()

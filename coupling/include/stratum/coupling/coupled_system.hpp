@@ -84,6 +84,13 @@ public:
             static_cast<dem::SimulationCore&>(dem), [&dem] { dem.step(); }, grid,
             std::move(segment_walls), settings, &restored) {}
 
+  /// Either of the above with the DEM step given as a function (the tunnel's step is governed by
+  /// dem::ThreadGovernor): `dem_step` advances `dem` by one step; restored: nullptr for a new run
+  /// (the first constructor's checks), else the checkpoint's coupling state (the second's).
+  CoupledSystem(dem::SimulationCore& dem, std::function<void()> dem_step,
+                continuum::ContinuumModel& grid, std::vector<std::size_t> segment_walls,
+                CoupledSettings settings, const CouplingState* restored);
+
   /// The dynamic state, for a checkpoint.
   CouplingState state() const;
 
@@ -114,9 +121,6 @@ public:
   InterfaceCoupler& coupler() { return *coupler_; }
 
 private:
-  CoupledSystem(dem::SimulationCore& dem, std::function<void()> dem_step,
-                continuum::ContinuumModel& grid, std::vector<std::size_t> segment_walls,
-                CoupledSettings settings, const CouplingState* restored);
   void restore_(const CouplingState& s);
 
   dem::SimulationCore& dem_;
