@@ -1,6 +1,7 @@
 #pragma once
 // The DEM thread count of a run whose steps are timed: a platen test's loading (issue 4
-// acceptance 5: one disc on 2 cores) and the genesis (GenesisParameters::adaptive_threads).
+// acceptance 5: one disc on 2 cores), the genesis (GenesisParameters::adaptive_threads) and the
+// tunnel's installation and coupled cycles (tools/stratum/scenario_tunnel.cpp).
 //
 // A step gives bitwise the same result for any thread count (simulation.hpp), so the count may
 // change from one step to the next. Two threads pay only when both get a core: on a shared
