@@ -1,7 +1,7 @@
 // ctest-labels: unit robustness
 // Bad input (issue 2 "Bad input"): non-positive radius, mass or stiffness, NaN coordinates,
-// zero-length walls, a safety factor outside (0, 1] give an error naming the quantity and value;
-// a run that produces NaN or explodes stops with an error naming the step and the particle.
+// zero-length walls, a timestep safety factor outside (0, √2] give an error naming the quantity and
+// value; a run that produces NaN or explodes stops with an error naming the step and the particle.
 #include "stratum/dem/parameter_check.hpp"
 #include "stratum/dem/simulation.hpp"
 
@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <string>
 
 using namespace stratum::dem;
@@ -94,7 +95,7 @@ TEST_CASE("safety factor and other settings out of range") {
     CAPTURE(m);
   }
   SimulationSettings ok;
-  ok.safety_factor = 1.0; // (0, 1] includes 1
+  ok.safety_factor = std::numbers::sqrt2; // (0, √2] includes √2 (§1.4: the pair's critical S)
   CHECK(error_of([&] { ok.validate(); }).empty());
   SimulationSettings bad;
   bad.local_damping = 1.0;

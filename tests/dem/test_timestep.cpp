@@ -17,7 +17,8 @@ namespace {
 // (small enough that even leapfrog's stretched orbit near the critical dt keeps them in contact).
 // Returns the largest |overlap - delta0| over n steps relative to delta0, or +inf if the run
 // stopped as unstable.
-double pair_overlap_growth(double dt, double* auto_dt = nullptr, int n = 4000) {
+double pair_overlap_growth(double dt, double* auto_dt = nullptr, int n = 4000,
+                           double safety = 0.8) {
   const double r = 0.25e-3, rho = 2800.0, overlap0 = 1e-8, k = 30e9;
   LinearSimulation sim;
   sim.linear_model().friction = 0.0;
@@ -28,6 +29,7 @@ double pair_overlap_growth(double dt, double* auto_dt = nullptr, int n = 4000) {
   p.fx_applied[1] = -k * overlap0;
   sim.settings().local_damping = 0.0;
   sim.settings().timestep = dt;
+  sim.settings().safety_factor = safety;
   double worst = 0.0;
   try {
     for (int s = 0; s < n; ++s) {
@@ -58,6 +60,13 @@ TEST_CASE("timestep: free pair, automatic vs critical (issue 2 test 3)") {
   CHECK(g_auto < 0.123);
   // Just below critical the orbit is stretched by 1/sqrt(1 - 0.95^2) = 3.2: bounded, < 0.33.
   CHECK(pair_overlap_growth(0.95 * dt_crit) < 0.33);
+  // YADE's dt = √2 S sqrt(m/K) with S = 0.8 is S = 0.8 √2 = 1.13 here (§1.4, the case key
+  // run.timestep_safety): 0.8 of critical for this pair, orbit stretched by 1/sqrt(1 - 0.8^2) =
+  // 1.67, so the excursion stays below 0.17.
+  double dt_yade = 0.0;
+  const double g_yade = pair_overlap_growth(0.0, &dt_yade, 4000, 0.8 * std::numbers::sqrt2);
+  CHECK(dt_yade / dt_crit == doctest::Approx(0.8).epsilon(1e-9));
+  CHECK(g_yade < 0.17);
   const double g_over = pair_overlap_growth(1.5 * dt_crit);
   MESSAGE("pair at 1.5 x critical: overlap growth " << g_over);
   CHECK(g_over > 1e6); // blows up (or the run stops as unstable)

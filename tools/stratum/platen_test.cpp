@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <deque>
 #include <limits>
+#include <numbers>
 
 namespace stratum::driver {
 
@@ -54,6 +55,11 @@ PlatenLoading read_platen_loading(Case& c, const PlatenLoading& defaults) {
                                      defaults.stop_confirm_travel, Range::non_negative());
   L.max_steps = c.integer("loading.max_steps", defaults.max_steps, 1);
   L.track_energy = c.boolean("monitor.energy", defaults.track_energy);
+  // Up to √2, the critical S of the tightest case of the stiffness estimate (dem.md §1.4; the
+  // dem library's own bound, named here with the case key).
+  L.timestep_safety =
+      c.quantity("run.timestep_safety", Dim::dimensionless, defaults.timestep_safety,
+                 Range::left_open(0.0, std::numbers::sqrt2));
   L.balance_tolerance = c.quantity("monitor.balance_tolerance", Dim::dimensionless,
                                    defaults.balance_tolerance, Range::positive());
   L.ratio_tolerance = c.quantity("monitor.ratio_tolerance", Dim::dimensionless,
@@ -358,6 +364,7 @@ PlatenTestResult run_platen_test(dem::RockSimulation& sim, dem::CrackLog& log,
     st.t0 = sim.time();
   }
   sim.settings().track_energy = L.track_energy;
+  sim.settings().safety_factor = L.timestep_safety;
   sim.batch<dem::FlatJointBatch>().crack_log = &log;
   sim.batch<dem::SmoothJointBatch>().crack_log = &log;
   const std::size_t top = st.top, bot = st.bot;

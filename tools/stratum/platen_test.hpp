@@ -39,16 +39,21 @@ struct PlatenLoading {
   double stop_confirm_travel = 0.0; ///< ... and over this much platen closure [m]
   int sample_interval = 20;         ///< steps between rows of load_curve.csv / history.csv
   std::int64_t max_steps = 2'000'000;
-  bool track_energy = true;        ///< kinetic/strain energy monitoring (costs a little)
+  bool track_energy = true; ///< kinetic/strain energy monitoring (costs a little)
+  /// DEM timestep safety factor S of the loading (run.timestep_safety; dem.md §1.4). Default
+  /// YADE's dt = √2·0.8·sqrt(m/K), S = 1.13 (PFC's 0.8 drops the √2 of the two-mass bound).
+  /// Measured (docs/cases.md): four 50 mm discs gave σ_t within 0.5 % of S = 0.8 in 29 % fewer
+  /// steps. The genesis keeps its own 0.8, so both factors load the same packing.
+  double timestep_safety = 1.13;
   double balance_tolerance = 0.02; ///< |F_top − F_bot|/F before the peak (spec §1.6 check 1)
   double ratio_tolerance = 1e-2;   ///< mean unbalanced-force ratio (spec §1.6 check 2)
   double kinetic_tolerance = 0.05; ///< kinetic/strain energy (spec §1.6 check 3: "≪")
 };
 
-/// Reads the case tables [loading] and [monitor] (the keys are the PlatenLoading fields; the
-/// Brazilian and uniaxial tests share them). `defaults` gives each key's default; the default of
-/// loading.stop_confirm_steps is 5 filter windows, that of loading.platen_velocity_max 10
-/// platen_velocity. platen_friction is not a case key.
+/// Reads the case tables [loading] and [monitor] and run.timestep_safety (the keys are the
+/// PlatenLoading fields; the Brazilian and uniaxial tests share them). `defaults` gives each key's
+/// default; the default of loading.stop_confirm_steps is 5 filter windows, that of
+/// loading.platen_velocity_max 10 platen_velocity. platen_friction is not a case key.
 PlatenLoading read_platen_loading(Case& c, const PlatenLoading& defaults);
 
 /// One row of the load curve.

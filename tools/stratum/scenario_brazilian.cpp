@@ -577,6 +577,7 @@ void write_brazilian_summary(const std::filesystem::path& file, const BrazilianI
       .field("platen_velocity_m_per_s", in.loading.platen_velocity)
       .field("platen_speed_control", in.loading.adaptive_speed ? "adaptive" : "constant")
       .field("f_stop", in.loading.f_stop)
+      .field("timestep_safety", in.loading.timestep_safety)
       .field("angles_deg", deg)
       .field("seeds", in.seeds)
       .field("sigma_t_Pa", r.sigma_t_mean)

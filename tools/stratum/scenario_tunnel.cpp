@@ -131,6 +131,9 @@ struct TunnelInputs {
   bool vtk = true;
   std::int64_t output_interval = 5000; ///< excavation cycles between VTK snapshots (0: stages only)
   int dem_threads = 1; ///< run.dem_threads resolved (0 in the case: the rank's threads)
+  /// DEM timestep safety factor S of the installation and the coupled cycles (run.timestep_safety;
+  /// dem.md §1.4: 0.8 PFC's value, 1.13 YADE's √2·0.8); the genesis and the grid keep theirs.
+  double timestep_safety = 0.8;
   double checkpoint_interval = 1800.0; ///< output.checkpoint_interval [s] (checkpoint_state.hpp)
 };
 
@@ -214,6 +217,9 @@ TunnelInputs read_inputs(Case& c) {
   // installation, the coupled cycles) are timed and run on one thread while that is faster
   // (dem::ThreadGovernor; the steps are bitwise the same for any count).
   const auto dem_threads = static_cast<int>(c.integer("run.dem_threads", 0, 0, 256));
+  // Up to √2, the critical S of the tightest case of the stiffness estimate (dem.md §1.4).
+  in.timestep_safety = c.quantity("run.timestep_safety", Dim::dimensionless, in.timestep_safety,
+                                  Range::left_open(0.0, std::numbers::sqrt2));
   in.dem_threads = dem_threads > 0 ? dem_threads : std::max(1, omp_get_max_threads());
   g.n_threads = in.dem_threads;
   try {
@@ -446,6 +452,7 @@ int run(Case& c, const RunOptions& options) {
     sim_ptr = dem::build_rock_specimen(pk, rp, rep);
   }
   dem::RockSimulation& sim = *sim_ptr;
+  sim.settings().safety_factor = in.timestep_safety;
   // Every DEM step of the run, governed (run.dem_threads above).
   dem::ThreadGovernor dem_governor(in.dem_threads);
   auto dem_step = [&sim, &dem_governor] {
@@ -1170,6 +1177,7 @@ int run(Case& c, const RunOptions& options) {
       .field("timestep_s", system.timestep())
       .field("vtk_snapshots", n_snapshots)
       .field("dem_threads", static_cast<std::int64_t>(in.dem_threads))
+      .field("timestep_safety", in.timestep_safety)
       .field("wall_s", ck.wall_before() + since());
   j.key("cost_s")
       .begin_object()

@@ -441,6 +441,7 @@ int run(Case& c, const RunOptions& options) {
       .field("width_m", g.width)
       .field("height_m", g.height)
       .field("seeds", in.seeds)
+      .field("timestep_safety", in.loading.timestep_safety)
       .field("beta_deg", deg)
       .field("E50_Pa", e50)
       .field("E_tangent_Pa", et)

@@ -19,7 +19,8 @@ void require_positive(std::string_view name, double value);
 void require_non_negative(std::string_view name, double value);
 /// Throws unless value is finite.
 void require_finite(std::string_view name, double value);
-/// Throws unless lo < value <= hi (a half-open interval such as a safety factor in (0, 1]).
+/// Throws unless lo < value <= hi (a half-open interval such as a timestep safety factor in (0,
+/// √2]).
 void require_in_left_open(std::string_view name, double value, double lo, double hi);
 /// Throws unless lo <= value <= hi.
 void require_in_closed(std::string_view name, double value, double lo, double hi);

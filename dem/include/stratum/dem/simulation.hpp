@@ -50,7 +50,10 @@ namespace stratum::dem {
 struct SimulationSettings {
   double local_damping =
       0.7; ///< PFC local damping alpha in [0, 1), translation and rotation (§1.3)
-  double safety_factor = 0.8;    ///< S in (0, 1], dt = S min_i dt_i (§1.4)
+  /// S in (0, √2], dt = S min_i dt_i (§1.4). 0.8 is PFC's value; YADE's dt = √2·0.8·sqrt(m/K) is
+  /// S = 1.13 here. The bound √2 is the critical S of two equal masses on one spring and of a
+  /// uniform chain, for which the estimate is tight (§1.4 "why it is safe").
+  double safety_factor = 0.8;
   double timestep = 0.0;         ///< fixed timestep [s]; 0 = automatic (§1.4)
   int timestep_interval = 100;   ///< steps between automatic timestep updates
   double timestep_growth = 1.05; ///< max growth factor of the automatic dt per update (YADE)
