@@ -281,6 +281,9 @@ def main():
           f"{round_trip_of(out, 'perf_curve50')}; target < 150 s: {'met' if c50['wall_s'] < 150 else 'MISSED'}).")
     w("\n")
     w("## Notes: how the figures were made, what was tried, what is missing\n")
+    w("- Sections 1-5 ran at the loading's default timestep safety factor, 1.13 since session 11 "
+      "(`run.timestep_safety`; PFC's 0.8 before). The audits and the tried-and-not-kept runs quoted "
+      "below are of sessions 5-10 and ran at 0.8; their figures are those runs'.")
     # The smooth-joint audit (session 5) was measured with a probe outside this report's runs; its
     # text lives beside the report and is included verbatim.
     audit = Path(__file__).resolve().parent.parent / "docs" / "validation_sj_audit.md"
@@ -314,7 +317,8 @@ def main():
       "runs every section at the paper's size (hours on this machine). Poisson's ratio is recomputed here from "
       "history.csv (lateral strain of the gauge grains on both faces).")
     w("- Where a 50 mm disc's time goes (section 5's run; `perf record`, docs/benchmarks.md): the loading is "
-      "84,815 steps at 0.05 m/s per platen; its step is about half bonded flat joints (in two-lane passes), a "
+      "60,281 steps at 0.05 m/s per platen and the default timestep safety factor 1.13 (84,815 at 0.8 before "
+      "session 11); its step is about half bonded flat joints (in two-lane passes), a "
       "quarter the particle pass (integration, damping, gather), the rest the unbonded flat joints that are "
       "partly closed or slipping (scalar), the smooth joints and the Verlet pairs. The loop's monitoring "
       "(moving averages, stress, samples) is below 1 %. The genesis (7-11 s) is ~43,500 steps, most of them "
@@ -335,13 +339,19 @@ def main():
       "smooth joints on 256-contact blocks with the measured thread split (they had 1024-contact blocks "
       "split evenly, 9 / 8 blocks of a 50 mm disc's flat joints; a disc's ~1,000 smooth joints were one "
       "block): one disc's loading 21.2-22.3 s against 22.0-23.1 s in the fast state's rounds, the same "
-      "in the slow state.")
+      "in the slow state. Session 11 raised the loading's timestep safety factor from PFC's S = 0.8 to "
+      "YADE's 1.13 = sqrt(2) x 0.8 (`run.timestep_safety`, docs/cases.md; the genesis keeps 0.8, so the "
+      "packings are the same). Unlike the steps above this changes the trajectories: the four 50 mm discs "
+      "of section 4 moved by -0.5, +0.3, -0.03 and 0.0 % (seed mean -0.06 %) in 29 % fewer loading steps, "
+      "and one disc of the 50 mm curve by -5.8 % (another crack path), the others by 0.3-1.1 %. One disc: "
+      "34.7 s against 44.3 s at 0.8, back to back in the slow state (round trip 364 ns).")
     w("- Host dependence: two threads gain 1.5x on this VM when its cross-core round trip is below ~170 ns "
       "and nothing when it is 300-400 ns (docs/benchmarks.md, sessions 7-10; the same binary, minutes apart; "
       "`stratum bench cores` measures it, and validate.sh logs it before each run). One 50 mm disc: 28.8-30.0 s "
-      "in the fast state (round trip ~90 ns, session 10), 43.5-46.1 s in the slow state; one thread: 47.2 s. "
+      "in the fast state (round trip ~90 ns, session 10), 43.5-46.1 s in the slow state; one thread: 47.2 s "
+      "(all at S = 0.8). "
       "The one-disc figure of section 5 therefore depends on the host's state during that run.")
-    w("- Tried and not kept: (1) platen speed 0.1 m/s per platen: the 50 mm disc gave sigma_t = 6.884 MPa against "
+    w("- Tried and not kept: (1) platen speed 0.1 m/s per platen (at S = 0.8): the 50 mm disc gave sigma_t = 6.884 MPa against "
       "6.182 MPa at 0.05 m/s (+11.4 %, 46,928 steps), so the default stays 0.05 m/s. (2) The closed unbonded "
       "(slit) flat joints in the lanes as well: slower (41 against 36 s for the disc's loading), because most "
       "unbonded contacts that are not open are partly open or slipping and were computed twice. (3) Genesis: "

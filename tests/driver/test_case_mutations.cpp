@@ -364,6 +364,13 @@ const std::map<std::string, KeySpec>& case_keys() {
                                      false,
                                      {bad("out_of_range", "[1.0, 100.0]", "10 R_max", "study"),
                                       bad("out_of_range", "[1e-4]", "particles", "study")}};
+    k["study.timestep_safeties"] = {
+        Type::quantity_list,
+        "",
+        "m/s",
+        true,
+        false,
+        {bad("out_of_range", "[0.8, 1.5]", "in (0"), bad("wrong_type", "[]", "empty")}};
     k["sweep.parameter"] = {
         Type::sweep,
         "",

@@ -15,9 +15,11 @@
 //
 // convergence_study: the base disc at one angle and one seed, at platen speed v·f for f in
 // velocity_factors (default 1, 1/2, 1/4) and at the base speed for each R_min·g in
-// min_radius_factors (default 1, 1.5), so a user sees which setting is converged and what it costs:
-// a table of σ_t, its change against the slowest speed (speed rows) or the base size (size rows),
-// steps and wall time.
+// min_radius_factors (default 1, 1.5), and at the base speed and size for each DEM timestep safety
+// factor S in timestep_safeties (default 0.8, PFC's, against the loading's default 1.13; spec
+// dem.md §1.4), so a user sees which setting is converged and what it costs: a table of σ_t, its
+// change against the slowest speed (speed rows) or the base point (size and timestep rows), steps
+// and wall time.
 #include "atomic_file.hpp"
 #include "case_file.hpp"
 #include "json_writer.hpp"
@@ -47,6 +49,8 @@ struct Point {
   std::string
       resolved; ///< the point's resolved case (TOML), written as point_NN/resolved_case.toml
   double velocity_factor = 1.0, radius_factor = 1.0; ///< convergence study only
+  double timestep_safety =
+      0.0; ///< convergence study: run.timestep_safety of a timestep row, 0 else
 };
 
 std::string toml_text(const toml::node& n) {
@@ -172,6 +176,9 @@ std::vector<Point> read_study(Case& c, const RunOptions* options) {
                       std::vector<double>{1.0, 0.5, 0.25}, Range::positive());
   const std::vector<double> rf = c.quantity_list("study.min_radius_factors", Dim::dimensionless,
                                                  std::vector<double>{1.0, 1.5}, Range::positive());
+  const std::vector<double> sf =
+      c.quantity_list("study.timestep_safeties", Dim::dimensionless, std::vector<double>{0.8},
+                      Range::left_open(0.0, std::numbers::sqrt2));
   std::vector<std::string> fixed = forwarded_overrides(c, options);
   c.finish();
   char buf[128];
@@ -185,18 +192,24 @@ std::vector<Point> read_study(Case& c, const RunOptions* options) {
     c.fail("base", e.what());
   }
   std::vector<Point> pts;
-  auto add = [&](double f, double g) {
+  auto add = [&](double f, double g, double safety = 0.0) {
     Point p;
     p.overrides = fixed;
     p.velocity_factor = f;
     p.radius_factor = g;
+    p.timestep_safety = safety;
     std::snprintf(buf, sizeof buf, "loading.platen_velocity=%.17g",
                   in0.loading.platen_velocity * f);
     p.overrides.emplace_back(buf);
     std::snprintf(buf, sizeof buf, "specimen.min_radius=%.17g", in0.genesis.min_radius * g);
     p.overrides.emplace_back(buf);
-    std::snprintf(buf, sizeof buf, "v = %.4g m/s, R_min = %.3g mm", in0.loading.platen_velocity * f,
-                  in0.genesis.min_radius * g * 1e3);
+    if (safety > 0.0) {
+      std::snprintf(buf, sizeof buf, "run.timestep_safety=%.17g", safety);
+      p.overrides.emplace_back(buf);
+    }
+    std::snprintf(buf, sizeof buf, "v = %.4g m/s, R_min = %.3g mm, S = %.3g",
+                  in0.loading.platen_velocity * f, in0.genesis.min_radius * g * 1e3,
+                  safety > 0.0 ? safety : in0.loading.timestep_safety);
     p.label = buf;
     try {
       p.inputs = load_point(base, p.overrides, &p.resolved);
@@ -209,6 +222,8 @@ std::vector<Point> read_study(Case& c, const RunOptions* options) {
     add(f, rf.empty() ? 1.0 : rf.front());
   for (std::size_t i = 1; i < rf.size(); ++i)
     add(vf.empty() ? 1.0 : vf.front(), rf[i]);
+  for (double safety : sf)
+    add(vf.empty() ? 1.0 : vf.front(), rf.empty() ? 1.0 : rf.front(), safety);
   return pts;
 }
 
@@ -349,11 +364,14 @@ int run_study(Case& c, const RunOptions& options) {
   if (!mpi::is_root())
     return 0; // rank 0 writes the summaries and prints
   const std::vector<BrazilianResults>& r = o.results;
-  // Reference: the slowest speed at the base size for speed rows; the base point for size rows.
+  // Reference: the slowest speed at the base size for speed rows; the base point for size and
+  // timestep rows.
+  auto is_speed_row = [&](std::size_t i) {
+    return pts[i].radius_factor == pts[0].radius_factor && pts[i].timestep_safety == 0.0;
+  };
   std::size_t slowest = 0;
   for (std::size_t i = 0; i < r.size(); ++i)
-    if (pts[i].radius_factor == pts[0].radius_factor &&
-        pts[i].velocity_factor < pts[slowest].velocity_factor)
+    if (is_speed_row(i) && pts[i].velocity_factor < pts[slowest].velocity_factor)
       slowest = i;
   JsonWriter j;
   j.begin_object().field("kind", "convergence_study").field("rock", pts.front().inputs.rock.name);
@@ -363,8 +381,7 @@ int run_study(Case& c, const RunOptions& options) {
                       "balance error | warnings |\n|---|---|---|---|---|---|---|---|\n";
   char buf[512];
   for (std::size_t i = 0; i < r.size(); ++i) {
-    const bool speed_row = pts[i].radius_factor == pts[0].radius_factor;
-    const std::size_t ref = speed_row ? slowest : 0;
+    const std::size_t ref = is_speed_row(i) ? slowest : 0;
     const double s = r[i].sigma_t_mean.front(), s_ref = r[ref].sigma_t_mean.front();
     const double change = (s - s_ref) / s_ref;
     const auto& d = r[i].discs.front();
@@ -372,6 +389,9 @@ int run_study(Case& c, const RunOptions& options) {
         .field("setting", pts[i].label)
         .field("velocity_factor", pts[i].velocity_factor)
         .field("min_radius_factor", pts[i].radius_factor)
+        .field("timestep_safety", pts[i].timestep_safety > 0.0
+                                      ? pts[i].timestep_safety
+                                      : pts[i].inputs.loading.timestep_safety)
         .field("sigma_t_Pa", s)
         .field("change_vs_reference", change)
         .field("reference", pts[ref].label)
@@ -391,11 +411,9 @@ int run_study(Case& c, const RunOptions& options) {
   j.end_array();
   // Acceptance 4: the change of σ_t when the default speed is halved.
   for (std::size_t i = 0; i < r.size(); ++i)
-    if (pts[i].radius_factor == pts[0].radius_factor &&
-        std::abs(pts[i].velocity_factor - 0.5) < 1e-12)
+    if (is_speed_row(i) && std::abs(pts[i].velocity_factor - 0.5) < 1e-12)
       for (std::size_t k = 0; k < r.size(); ++k)
-        if (pts[k].radius_factor == pts[0].radius_factor &&
-            std::abs(pts[k].velocity_factor - 1.0) < 1e-12)
+        if (is_speed_row(k) && std::abs(pts[k].velocity_factor - 1.0) < 1e-12)
           j.field("halving_speed_change", (r[k].sigma_t_mean.front() - r[i].sigma_t_mean.front()) /
                                               r[i].sigma_t_mean.front());
   j.field("table_markdown", table).field("complete", r.size() == pts.size());
