@@ -68,7 +68,8 @@ void expect_rejected(const std::string& name, const std::string& value) {
   const RunResult r = run_stratum("run " + (dir / "case.toml").string() + " --out " + out.string());
   INFO(r.output);
   CHECK(r.exit_code != 0);
-  for (const std::string& e : std::vector<std::string>{"case.toml", "run.timestep_safety", value})
+  for (const std::string& e :
+       std::vector<std::string>{"case.toml", "run.timestep_safety", value, "must be in (0, 1.414"})
     CHECK_MESSAGE(r.output.find(e) != std::string::npos, e);
   CHECK_FALSE(std::filesystem::exists(out));
 }
