@@ -23,7 +23,7 @@ void SimulationSettings::validate() const {
   if (!(local_damping < 1.0))
     throw InvalidParameter("simulation.local_damping [-]", local_damping,
                            "must be < 1 (alpha = 1 removes all acceleration)");
-  require_in_left_open("simulation.safety_factor [-]", safety_factor, 0.0, std::numbers::sqrt2);
+  require_in_left_open("simulation.safety_factor [-]", safety_factor, 0.0, max_safety_factor);
   require_non_negative("simulation.timestep [s]", timestep);
   if (timestep_interval < 1)
     throw InvalidParameter("simulation.timestep_interval", timestep_interval, "must be >= 1");

@@ -5,6 +5,7 @@
 #include "hdf5_output.hpp"
 #include "load_curve.hpp"
 #include "platen_test_speed.hpp"
+#include "scenario.hpp"
 #include "vtk_output.hpp"
 
 #include "stratum/dem/thread_governor.hpp"
@@ -15,7 +16,6 @@
 #include <cstdio>
 #include <deque>
 #include <limits>
-#include <numbers>
 
 namespace stratum::driver {
 
@@ -55,11 +55,7 @@ PlatenLoading read_platen_loading(Case& c, const PlatenLoading& defaults) {
                                      defaults.stop_confirm_travel, Range::non_negative());
   L.max_steps = c.integer("loading.max_steps", defaults.max_steps, 1);
   L.track_energy = c.boolean("monitor.energy", defaults.track_energy);
-  // Up to √2, the critical S of the tightest case of the stiffness estimate (dem.md §1.4; the
-  // dem library's own bound, named here with the case key).
-  L.timestep_safety =
-      c.quantity("run.timestep_safety", Dim::dimensionless, defaults.timestep_safety,
-                 Range::left_open(0.0, std::numbers::sqrt2));
+  L.timestep_safety = read_timestep_safety(c, defaults.timestep_safety);
   L.balance_tolerance = c.quantity("monitor.balance_tolerance", Dim::dimensionless,
                                    defaults.balance_tolerance, Range::positive());
   L.ratio_tolerance = c.quantity("monitor.ratio_tolerance", Dim::dimensionless,

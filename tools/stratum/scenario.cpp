@@ -4,6 +4,8 @@
 #include "checkpoint_state.hpp"
 #include "progress.hpp"
 
+#include "stratum/dem/simulation.hpp"
+
 #include <cstdio>
 
 #include <sstream>
@@ -30,6 +32,15 @@ const std::vector<Scenario>& all_scenarios() {
     return v;
   }();
   return list;
+}
+
+Range timestep_safety_range() {
+  return Range::left_open(0.0, dem::max_safety_factor);
+}
+
+double read_timestep_safety(Case& c, double default_value) {
+  return c.quantity("run.timestep_safety", Dim::dimensionless, default_value,
+                    timestep_safety_range());
 }
 
 const Scenario* find_scenario(const std::string& kind) {

@@ -56,6 +56,13 @@ const Scenario& scenario_for(Case& c);
 /// (out_dir/checkpoint.h5, checkpoint_state.hpp), the command that resumes it; returns 130.
 int report_interrupted(const RunOptions& options);
 
+/// The DEM timestep safety factors a case may give (spec dem.md §1.4): (0, dem::max_safety_factor].
+Range timestep_safety_range();
+
+/// run.timestep_safety: the DEM timestep safety factor S of a scenario's loading or coupled
+/// cycles, in timestep_safety_range().
+double read_timestep_safety(Case& c, double default_value);
+
 /// Creates options.out_dir (and parents) and writes the resolved case into it as
 /// resolved_case.toml. Call only after Case::finish() succeeded.
 void prepare_output_dir(const Case& c, const RunOptions& options);

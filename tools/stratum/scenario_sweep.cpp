@@ -176,9 +176,8 @@ std::vector<Point> read_study(Case& c, const RunOptions* options) {
                       std::vector<double>{1.0, 0.5, 0.25}, Range::positive());
   const std::vector<double> rf = c.quantity_list("study.min_radius_factors", Dim::dimensionless,
                                                  std::vector<double>{1.0, 1.5}, Range::positive());
-  const std::vector<double> sf =
-      c.quantity_list("study.timestep_safeties", Dim::dimensionless, std::vector<double>{0.8},
-                      Range::left_open(0.0, std::numbers::sqrt2));
+  const std::vector<double> sf = c.quantity_list("study.timestep_safeties", Dim::dimensionless,
+                                                 std::vector<double>{0.8}, timestep_safety_range());
   std::vector<std::string> fixed = forwarded_overrides(c, options);
   c.finish();
   char buf[128];

@@ -217,10 +217,8 @@ TunnelInputs read_inputs(Case& c) {
   // installation, the coupled cycles) are timed and run on one thread while that is faster
   // (dem::ThreadGovernor; the steps are bitwise the same for any count).
   const auto dem_threads = static_cast<int>(c.integer("run.dem_threads", 0, 0, 256));
-  // Up to √2, the critical S of the tightest case of the stiffness estimate (dem.md §1.4).
-  in.timestep_safety = c.quantity("run.timestep_safety", Dim::dimensionless, in.timestep_safety,
-                                  Range::left_open(0.0, std::numbers::sqrt2));
   in.dem_threads = dem_threads > 0 ? dem_threads : std::max(1, omp_get_max_threads());
+  in.timestep_safety = read_timestep_safety(c, in.timestep_safety);
   g.n_threads = in.dem_threads;
   try {
     g.validate();

@@ -36,6 +36,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <numbers>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -47,12 +48,15 @@
 
 namespace stratum::dem {
 
+/// Largest timestep safety factor S accepted (§1.4 "why it is safe"): the critical S of two equal
+/// masses on one spring and of a uniform chain, for which the stiffness estimate is tight.
+inline constexpr double max_safety_factor = std::numbers::sqrt2;
+
 struct SimulationSettings {
   double local_damping =
       0.7; ///< PFC local damping alpha in [0, 1), translation and rotation (§1.3)
-  /// S in (0, √2], dt = S min_i dt_i (§1.4). 0.8 is PFC's value; YADE's dt = √2·0.8·sqrt(m/K) is
-  /// S = 1.13 here. The bound √2 is the critical S of two equal masses on one spring and of a
-  /// uniform chain, for which the estimate is tight (§1.4 "why it is safe").
+  /// S in (0, max_safety_factor = √2], dt = S min_i dt_i (§1.4). 0.8 is PFC's value; YADE's
+  /// dt = √2·0.8·sqrt(m/K) is S = 1.13 here.
   double safety_factor = 0.8;
   double timestep = 0.0;         ///< fixed timestep [s]; 0 = automatic (§1.4)
   int timestep_interval = 100;   ///< steps between automatic timestep updates
