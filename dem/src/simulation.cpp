@@ -251,9 +251,12 @@ void SimulationCore::find_candidate_pairs_(std::vector<CandidatePair>& out) {
   }
 }
 
-bool SimulationCore::maybe_resort_() {
-  if (settings_.resort_interval == 0 || n_rebuilds_ % std::size_t(settings_.resort_interval) != 0)
-    return false;
+bool SimulationCore::resort_due_() const {
+  return settings_.resort_interval != 0 &&
+         n_rebuilds_ % std::size_t(settings_.resort_interval) == 0;
+}
+
+bool SimulationCore::resort_particles_() {
   const ParticleStore& p = particles_;
   const std::size_t n = p.size();
   const double rmax = *std::max_element(p.radius.begin(), p.radius.end());

@@ -112,14 +112,8 @@ void FlatJointModel::keep_only(std::span<const std::uint32_t> keep) {
   }
   stratum::dem::keep_only(type_, keep);
   const auto n = static_cast<std::size_t>(nr_);
-  for (std::size_t k = 0; k < keep.size(); ++k) {
-    for (std::size_t e = 0; e < n; ++e) {
-      state_[k * n + e] = state_[keep[k] * n + e];
-      fs_[k * n + e] = fs_[keep[k] * n + e];
-    }
-  }
-  state_.resize(keep.size() * n);
-  fs_.resize(keep.size() * n);
+  stratum::dem::keep_only(state_, keep, n);
+  stratum::dem::keep_only(fs_, keep, n);
 }
 
 void FlatJointModel::clear() {

@@ -175,11 +175,38 @@ struct ContactPairs {
   }
 };
 
-/// Keeps v[keep[0]], v[keep[1]], ... in that order (keep is increasing). For batch compaction.
-template <class T> void keep_only(std::vector<T>& v, std::span<const std::uint32_t> keep) {
+/// True if keep[k] >= k for every k: then keep_only can copy in place (each source is read before
+/// it is overwritten). The compaction of Simulation::apply_erasures_ is such a list; a reordering
+/// (Simulation::sort_persistent_contacts_) is not.
+inline bool keeps_in_place(std::span<const std::uint32_t> keep) {
   for (std::size_t k = 0; k < keep.size(); ++k)
-    v[k] = v[keep[k]];
-  v.resize(keep.size());
+    if (keep[k] < k)
+      return false;
+  return true;
+}
+
+/// Keeps v[keep[0] * n .. keep[0] * n + n), v[keep[1] * n ..), ... in that order: n values per
+/// contact (e.g. one per flat-joint element). keep is a compaction list or a permutation.
+template <class T>
+void keep_only(std::vector<T>& v, std::span<const std::uint32_t> keep, std::size_t n) {
+  if (keeps_in_place(keep)) {
+    for (std::size_t k = 0; k < keep.size(); ++k)
+      for (std::size_t e = 0; e < n; ++e)
+        v[k * n + e] = v[keep[k] * n + e];
+    v.resize(keep.size() * n);
+    return;
+  }
+  std::vector<T> out;
+  out.reserve(keep.size() * n);
+  for (const std::uint32_t c : keep)
+    for (std::size_t e = 0; e < n; ++e)
+      out.push_back(v[c * n + e]);
+  v.swap(out);
+}
+
+/// Keeps v[keep[0]], v[keep[1]], ... in that order. For batch compaction and reordering.
+template <class T> void keep_only(std::vector<T>& v, std::span<const std::uint32_t> keep) {
+  keep_only(v, keep, 1);
 }
 inline void keep_only(ContactPairs& p, std::span<const std::uint32_t> keep) {
   keep_only(p.id1, keep), keep_only(p.id2, keep), keep_only(p.i1, keep), keep_only(p.i2, keep);
@@ -275,8 +302,8 @@ std::array<double, N> block_sum(std::size_t n, int n_threads, ThreadSplit* split
 ///  - `void stiffness(const ParticleStore&, StiffnessSpan) const` fills per-contact K_n, K_s, K_b;
 ///  - `void add_contact(const NewPair&, const ParticleStore&)` appends a contact (pairs.push_back +
 ///    its own state);
-///  - `void keep_only(std::span<const std::uint32_t> keep)` compacts pairs and state (use the
-///    keep_only helpers above).
+///  - `void keep_only(std::span<const std::uint32_t> keep)` compacts or reorders pairs and state
+///    (use the keep_only helpers above; keep is a compaction list or a permutation).
 template <class B>
 concept ContactBatch = requires(B b, const B cb, const ParticleStore& p, double dt,
                                 const UpdateContext& ctx, ForceSpan f, StiffnessSpan s,

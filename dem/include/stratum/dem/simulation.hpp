@@ -202,8 +202,10 @@ protected:
   void prepare_first_step_();
   bool needs_rebuild_() const;
   void find_candidate_pairs_(std::vector<CandidatePair>& out);
-  /// Re-sorts particles (Morton order of cells) if due; returns true if storage order changed.
-  bool maybe_resort_();
+  /// True when this rebuild re-sorts (every resort_interval rebuilds, the first one included).
+  bool resort_due_() const;
+  /// Re-sorts particles (Morton order of cells); returns true if storage order changed.
+  bool resort_particles_();
   void refresh_indices_(ContactPairs& pairs) const;
   void rebuild_wall_contacts_();
   void finish_rebuild_();
@@ -281,6 +283,9 @@ protected:
   std::uint64_t radius_version_ref_ = 0; ///< particles' radius_version at the last rebuild
   bool force_rebuild_ = true;
   std::size_t n_rebuilds_ = 0;
+  /// A re-sort happened in this step's rebuild: the persistent batches are sorted after the
+  /// pending erasures (Simulation::sort_persistent_contacts_; never set between steps).
+  bool contact_sort_due_ = false;
   double cell_size_ = 0.0;
 
   double fallback_modulus_ = 0.0; ///< linear E*, bounds dt when no contact exists yet
@@ -431,6 +436,8 @@ public:
     if (!started_)
       prepare_first_step_();
     rebuild_neighbours_();
+    if (contact_sort_due_)
+      sort_persistent_contacts_();
     layout_(pair_views_());
   }
 
@@ -443,6 +450,8 @@ private:
     if (needs_rebuild_())
       rebuild_neighbours_();
     apply_erasures_(); // from installations
+    if (contact_sort_due_)
+      sort_persistent_contacts_();
     if (layout_dirty_)
       layout_(pair_views_());
     // The contact increments are v(t - dt/2) times the dt that took the positions from t - dt to
@@ -537,6 +546,45 @@ private:
     });
   }
 
+  // Puts the contacts of every batch but the linear one (which the rebuild re-makes in the
+  // particles' order) in the storage order of their particles, by (min, max) of (i1, i2), after
+  // every particle re-sort, once the erasures pending from installations are applied (installing
+  // the smooth joints erases the flat joints they replace, and the compaction moves the last
+  // contacts into the holes). A batch keeps its contacts in installation order otherwise, and the
+  // installation runs in stable-id order, which the Morton re-sort scatters: a contiguous half of
+  // a 50 mm disc's flat joints then touched the other thread's particles for half of its
+  // references (docs/benchmarks.md, session 12), so each step moved those cache lines between the
+  // cores. The gather sums follow the contact order (layout_), so the order is a function of the
+  // state alone: deterministic, for any thread count. A batch with erasures still pending (only
+  // through the public rebuild_neighbours()) waits for the next re-sort (keep_only clears flags).
+  void sort_persistent_contacts_() {
+    contact_sort_due_ = false;
+    for_each_batch_([&](auto I, auto& b) {
+      constexpr std::uint32_t bi = decltype(I)::value;
+      if constexpr (bi != 0) {
+        ContactPairs& p = b.pairs;
+        if (p.any_erase)
+          return;
+        auto key = [&p](std::uint32_t c) {
+          const std::uint32_t a = p.i1[c], d = p.i2[c];
+          return (std::uint64_t(std::min(a, d)) << 32) | std::max(a, d);
+        };
+        std::vector<std::uint32_t> order(p.size());
+        for (std::size_t c = 0; c < order.size(); ++c)
+          order[c] = std::uint32_t(c);
+        // Keys are unique (one contact per pair), so the order is total.
+        auto before = [&](std::uint32_t x, std::uint32_t y) { return key(x) < key(y); };
+        if (std::is_sorted(order.begin(), order.end(), before))
+          return;
+        std::sort(order.begin(), order.end(), before);
+        b.keep_only(std::span<const std::uint32_t>(order));
+        for (std::size_t k = 0; k < p.size(); ++k)
+          registry_.set(p.key(k), PairSlot{bi, std::uint32_t(k)});
+        layout_dirty_ = true;
+      }
+    });
+  }
+
   // Deletes flagged contacts of every batch: each erased slot is filled by the last contact
   // (keep[k] >= k, as the keep_only helpers require), and the registry follows the moves.
   void apply_erasures_() {
@@ -576,8 +624,11 @@ private:
   }
 
   void rebuild_neighbours_() {
-    if (maybe_resort_())
-      for_each_batch_([&](auto, auto& b) { refresh_indices_(b.pairs); });
+    if (resort_due_()) {
+      if (resort_particles_())
+        for_each_batch_([&](auto, auto& b) { refresh_indices_(b.pairs); });
+      contact_sort_due_ = true; // after the erasures pending from installations (update_contacts_)
+    }
     std::vector<CandidatePair> cand;
     find_candidate_pairs_(cand);
     LinearBatch& lin = linear();
