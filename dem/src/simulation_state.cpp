@@ -503,6 +503,7 @@ void SimulationCore::save_core_state_(StateArchive& a) const {
   a.put_scalar(c + "cell_size", cell_size_);
   a.put_integer(c + "radius_version_ref", static_cast<std::int64_t>(radius_version_ref_));
   a.put_integer(c + "n_rebuilds", static_cast<std::int64_t>(n_rebuilds_));
+  a.put_integer(c + "contact_sort_due", contact_sort_due_ ? 1 : 0);
   // wall contacts
   const std::string w = "wall_contacts/";
   a.put_integer(w + "n_contacts", static_cast<std::int64_t>(wall_.i.size()));
@@ -573,6 +574,8 @@ void SimulationCore::load_core_state_(const StateArchive& a) {
   cell_size_ = a.scalar(c + "cell_size");
   radius_version_ref_ = static_cast<std::uint64_t>(a.integer(c + "radius_version_ref"));
   n_rebuilds_ = static_cast<std::size_t>(a.integer(c + "n_rebuilds"));
+  // Absent in archives written before the persistent batches were sorted (session 12).
+  contact_sort_due_ = a.has(c + "contact_sort_due") && a.integer(c + "contact_sort_due") != 0;
 }
 
 void SimulationCore::finish_load_state_(const std::vector<ContactPairs*>& views,

@@ -130,6 +130,36 @@ TEST_CASE("flat and smooth joints follow the particles' storage order after the 
   CHECK(sj_after == sj_keys);
 }
 
+TEST_CASE("joints installed mid-run are sorted at the next step (request_contact_sort)") {
+  // As the tunnel does: the unbonded packing has run (its first rebuild re-sorted the particles),
+  // then the bonds go in, and the particles do not move far enough for another rebuild.
+  constexpr int n = 20;
+  constexpr double r = 1e-3;
+  std::vector<int> order(n * n);
+  std::iota(order.begin(), order.end(), 0);
+  std::mt19937_64 rng(11);
+  std::shuffle(order.begin(), order.end(), rng);
+  RockSimulation sim;
+  for (int k : order)
+    sim.particles().add(2.0 * r * (k % n), 2.0 * r * (k / n), r, 2600.0);
+  sim.step();
+  REQUIRE(sim.n_rebuilds() == 1);
+  FlatJointInstallation inst;
+  InstallationCounts counts = install_flat_joints(sim, inst);
+  JointSet js;
+  js.angle = 0.3;
+  js.spacing = 7e-3;
+  install_smooth_joints(sim, {js}, inst.gap_ratio, counts, true);
+  CHECK_FALSE(in_storage_order(sim.batch<FlatJointBatch>())); // stable-id order
+  sim.step();
+  CHECK(sim.n_rebuilds() == 1); // no re-sort: the request alone sorted them
+  CHECK(in_storage_order(sim.batch<FlatJointBatch>()));
+  CHECK(in_storage_order(sim.batch<SmoothJointBatch>()));
+  check_registry(sim, sim.batch<FlatJointBatch>(), RockSimulation::batch_index<FlatJointBatch>());
+  check_registry(sim, sim.batch<SmoothJointBatch>(),
+                 RockSimulation::batch_index<SmoothJointBatch>());
+}
+
 TEST_CASE("the reordered batches give the same steps on one and two threads") {
   auto one = shuffled_lattice(1);
   auto two = shuffled_lattice(2);

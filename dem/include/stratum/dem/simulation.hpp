@@ -283,8 +283,9 @@ protected:
   std::uint64_t radius_version_ref_ = 0; ///< particles' radius_version at the last rebuild
   bool force_rebuild_ = true;
   std::size_t n_rebuilds_ = 0;
-  /// A re-sort happened in this step's rebuild: the persistent batches are sorted after the
-  /// pending erasures (Simulation::sort_persistent_contacts_; never set between steps).
+  /// The persistent batches are sorted after this step's pending erasures
+  /// (Simulation::sort_persistent_contacts_): set by a particle re-sort and by
+  /// request_contact_sort() (between steps too, so it is saved with the state).
   bool contact_sort_due_ = false;
   double cell_size_ = 0.0;
 
@@ -430,6 +431,12 @@ public:
     force_rebuild_ = true;
     layout_dirty_ = true;
   }
+
+  /// Puts the contacts of the persistent batches in the storage order of their particles at the
+  /// next step, after its pending erasures (sort_persistent_contacts_). The installations call it
+  /// (bond_installation.cpp): they add contacts in stable-id order, which is scattered in storage
+  /// order, and a run that installs bonds mid-way (the tunnel) may not re-sort for a long time.
+  void request_contact_sort() { contact_sort_due_ = true; }
 
   /// Forces a neighbour rebuild now (normally automatic).
   void rebuild_neighbours() {
