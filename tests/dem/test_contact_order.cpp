@@ -31,8 +31,10 @@ std::unique_ptr<RockSimulation> shuffled_lattice(int n_threads) {
   SimulationSettings s;
   s.n_threads = n_threads;
   auto sim = std::make_unique<RockSimulation>(s);
-  for (int k : order)
-    sim->particles().add(2.0 * r * (k % n), 2.0 * r * (k / n), r, 2600.0);
+  for (int k : order) {
+    const int col = k % n, row = k / n; // lattice site of the k-th disk
+    sim->particles().add(2.0 * r * col, 2.0 * r * row, r, 2600.0);
+  }
   FlatJointInstallation inst;
   inst.slit_fraction = 0.0;
   InstallationCounts counts = install_flat_joints(*sim, inst);
@@ -140,8 +142,10 @@ TEST_CASE("joints installed mid-run are sorted at the next step (request_contact
   std::mt19937_64 rng(11);
   std::shuffle(order.begin(), order.end(), rng);
   RockSimulation sim;
-  for (int k : order)
-    sim.particles().add(2.0 * r * (k % n), 2.0 * r * (k / n), r, 2600.0);
+  for (int k : order) {
+    const int col = k % n, row = k / n;
+    sim.particles().add(2.0 * r * col, 2.0 * r * row, r, 2600.0);
+  }
   sim.step();
   REQUIRE(sim.n_rebuilds() == 1);
   FlatJointInstallation inst;
