@@ -89,8 +89,8 @@ PairKinematics kinematics_of(const RockSimulation& sim, std::uint32_t id1, std::
 } // namespace
 
 InstallationCounts install_flat_joints(RockSimulation& sim, const FlatJointInstallation& inst) {
-  sim.request_contact_sort(); // installed in stable-id order (simulation.hpp)
   inst.validate();
+  sim.request_contact_sort(); // installed in stable-id order (simulation.hpp)
   const std::vector<InstallationPair> pairs =
       find_installation_pairs(sim.particles(), inst.gap_ratio);
   InstallationCounts counts;
@@ -176,8 +176,8 @@ SmoothJointBatch& set_up_smooth_joint_batch(RockSimulation& sim, const std::vect
 
 void install_smooth_joints(RockSimulation& sim, const std::vector<JointSet>& sets, double gap_ratio,
                            InstallationCounts& counts, bool bond_gapped) {
-  sim.request_contact_sort(); // installed in stable-id order (simulation.hpp)
   SmoothJointBatch& sj = set_up_smooth_joint_batch(sim, sets, gap_ratio);
+  sim.request_contact_sort(); // installed in stable-id order (simulation.hpp)
   if (sets.empty())
     return;
   const ParticleStore& p = sim.particles();
@@ -322,8 +322,8 @@ OverstressedJoints count_overstressed_smooth_joints(const RockSimulation& sim,
 
 std::size_t install_unbonded_smooth_joints(RockSimulation& sim, const std::vector<JointSet>& sets,
                                            double gap_ratio) {
-  sim.request_contact_sort(); // installed in stable-id order (simulation.hpp)
   SmoothJointBatch& sj = set_up_smooth_joint_batch(sim, sets, gap_ratio);
+  sim.request_contact_sort(); // installed in stable-id order (simulation.hpp)
   use_rock_new_pair_policy(sim);
   if (sets.empty())
     return 0;

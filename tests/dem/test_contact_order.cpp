@@ -21,12 +21,12 @@ namespace {
 // A 20 x 20 square lattice of touching disks (spacing 2R, so every neighbour pair touches), added
 // in a shuffled order: stable ids, and so the installation order, are unrelated to position, as
 // for a genesis whose ids follow the radii.
-std::unique_ptr<RockSimulation> shuffled_lattice(int n_threads) {
+std::unique_ptr<RockSimulation> shuffled_lattice(int n_threads, std::uint64_t seed) {
   constexpr int n = 20;
   constexpr double r = 1e-3;
   std::vector<int> order(n * n);
   std::iota(order.begin(), order.end(), 0);
-  std::mt19937_64 rng(7);
+  std::mt19937_64 rng(seed);
   std::shuffle(order.begin(), order.end(), rng);
   SimulationSettings s;
   s.n_threads = n_threads;
@@ -35,13 +35,23 @@ std::unique_ptr<RockSimulation> shuffled_lattice(int n_threads) {
     const int col = k % n, row = k / n; // lattice site of the k-th disk
     sim->particles().add(2.0 * r * col, 2.0 * r * row, r, 2600.0);
   }
+  return sim;
+}
+
+// Flat joints on every touching pair (no slits) and one oblique joint plane of smooth joints.
+void install_joints(RockSimulation& sim) {
   FlatJointInstallation inst;
   inst.slit_fraction = 0.0;
-  InstallationCounts counts = install_flat_joints(*sim, inst);
+  InstallationCounts counts = install_flat_joints(sim, inst);
   JointSet js;
   js.angle = 0.3; // oblique, so the plane crosses pairs of both lattice directions
   js.spacing = 7e-3;
-  install_smooth_joints(*sim, {js}, inst.gap_ratio, counts, true);
+  install_smooth_joints(sim, {js}, inst.gap_ratio, counts, true);
+}
+
+std::unique_ptr<RockSimulation> jointed_lattice(int n_threads) {
+  auto sim = shuffled_lattice(n_threads, 7);
+  install_joints(*sim);
   return sim;
 }
 
@@ -87,7 +97,7 @@ TEST_CASE("keep_only reorders by a permutation and compacts in place") {
 }
 
 TEST_CASE("flat and smooth joints follow the particles' storage order after the first step") {
-  auto sim = shuffled_lattice(1);
+  auto sim = jointed_lattice(1);
   const auto& fj = sim->batch<FlatJointBatch>();
   const auto& sj = sim->batch<SmoothJointBatch>();
   REQUIRE(fj.pairs.size() > 600);
@@ -135,25 +145,11 @@ TEST_CASE("flat and smooth joints follow the particles' storage order after the 
 TEST_CASE("joints installed mid-run are sorted at the next step (request_contact_sort)") {
   // As the tunnel does: the unbonded packing has run (its first rebuild re-sorted the particles),
   // then the bonds go in, and the particles do not move far enough for another rebuild.
-  constexpr int n = 20;
-  constexpr double r = 1e-3;
-  std::vector<int> order(n * n);
-  std::iota(order.begin(), order.end(), 0);
-  std::mt19937_64 rng(11);
-  std::shuffle(order.begin(), order.end(), rng);
-  RockSimulation sim;
-  for (int k : order) {
-    const int col = k % n, row = k / n;
-    sim.particles().add(2.0 * r * col, 2.0 * r * row, r, 2600.0);
-  }
+  auto owned = shuffled_lattice(1, 11);
+  RockSimulation& sim = *owned;
   sim.step();
   REQUIRE(sim.n_rebuilds() == 1);
-  FlatJointInstallation inst;
-  InstallationCounts counts = install_flat_joints(sim, inst);
-  JointSet js;
-  js.angle = 0.3;
-  js.spacing = 7e-3;
-  install_smooth_joints(sim, {js}, inst.gap_ratio, counts, true);
+  install_joints(sim);
   CHECK_FALSE(in_storage_order(sim.batch<FlatJointBatch>())); // stable-id order
   sim.step();
   CHECK(sim.n_rebuilds() == 1); // no re-sort: the request alone sorted them
@@ -165,8 +161,8 @@ TEST_CASE("joints installed mid-run are sorted at the next step (request_contact
 }
 
 TEST_CASE("the reordered batches give the same steps on one and two threads") {
-  auto one = shuffled_lattice(1);
-  auto two = shuffled_lattice(2);
+  auto one = jointed_lattice(1);
+  auto two = jointed_lattice(2);
   // A shear-like push so that the contacts carry force and history.
   for (auto* s : {one.get(), two.get()}) {
     ParticleStore& p = s->particles();

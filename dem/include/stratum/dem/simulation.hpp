@@ -593,7 +593,7 @@ private:
   }
 
   // Deletes flagged contacts of every batch: each erased slot is filled by the last contact
-  // (keep[k] >= k, as the keep_only helpers require), and the registry follows the moves.
+  // (keep[k] >= k, so the keep_only helpers copy in place), and the registry follows the moves.
   void apply_erasures_() {
     for_each_batch_([&](auto I, auto& b) {
       constexpr std::uint32_t bi = decltype(I)::value;
