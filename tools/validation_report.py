@@ -357,7 +357,7 @@ def main():
       "cores` measures it, and validate.sh logs it before each run). Most of that was the scattered contact "
       "order above, whose cache lines crossed between the cores every step: with the joints sorted, a 50 mm "
       "disc's loading step on two threads takes 220 us against 555 us before, in the slow state (one thread: "
-      "359 against 398 us), and the governor keeps both threads in either state. The genesis (a linear "
+      "359 against 398 us), and the governor now keeps both threads in that state too. The genesis (a linear "
       "packing, not affected) still takes 7-9 s depending on the state.")
     w("- Section 4's 50 mm pair with four more seeds (session 12, outside this script: the same commands with "
       "`test.seeds=[5,6,7,8]`): sigma_t at v = 7.204 6.955 7.496 6.819 MPa, at v/2 = 7.124 6.759 7.500 "
