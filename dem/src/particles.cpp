@@ -32,11 +32,24 @@ std::uint32_t ParticleStore::add(double px, double py, double r, double rho) {
   return new_id;
 }
 
+namespace {
+// require_positive for particle i's value, with the message built only when it fails: set_radius
+// runs for every particle on every step of the genesis' expansion, and building the name string
+// each time was a measurable part of the genesis (session 12).
+bool positive_finite(double v) {
+  return std::isfinite(v) && v > 0.0;
+}
+void require_positive_of(std::uint32_t id, const char* what, double v) {
+  if (!positive_finite(v))
+    require_positive("particle " + std::to_string(id) + what, v);
+}
+} // namespace
+
 void ParticleStore::refresh_mass(std::size_t i, double scale) {
   // Unit-thickness disk (spec §1.1): m = rho pi R^2, I = m R^2 / 2.
   mass[i] = density[i] * std::numbers::pi * radius[i] * radius[i];
   inertia[i] = 0.5 * mass[i] * radius[i] * radius[i];
-  require_positive("particle " + std::to_string(id[i]) + ".mass [kg/m]", mass[i]);
+  require_positive_of(id[i], ".mass [kg/m]", mass[i]);
   inertial_scale_[i] = scale;
   inertial_mass[i] = mass[i] * scale;
   inertial_inertia[i] = inertia[i] * scale;
@@ -45,14 +58,14 @@ void ParticleStore::refresh_mass(std::size_t i, double scale) {
 }
 
 void ParticleStore::set_radius(std::size_t i, double r) {
-  require_positive("particle " + std::to_string(id[i]) + ".radius [m]", r);
+  require_positive_of(id[i], ".radius [m]", r);
   radius[i] = r;
   ++radius_version_;
   refresh_mass(i, inertial_scale_[i]);
 }
 
 void ParticleStore::set_density(std::size_t i, double rho) {
-  require_positive("particle " + std::to_string(id[i]) + ".density [kg/m^3]", rho);
+  require_positive_of(id[i], ".density [kg/m^3]", rho);
   density[i] = rho;
   refresh_mass(i, inertial_scale_[i]);
 }
