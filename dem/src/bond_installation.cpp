@@ -90,7 +90,6 @@ PairKinematics kinematics_of(const RockSimulation& sim, std::uint32_t id1, std::
 
 InstallationCounts install_flat_joints(RockSimulation& sim, const FlatJointInstallation& inst) {
   inst.validate();
-  sim.request_contact_sort(); // installed in stable-id order (simulation.hpp)
   const std::vector<InstallationPair> pairs =
       find_installation_pairs(sim.particles(), inst.gap_ratio);
   InstallationCounts counts;
@@ -177,7 +176,6 @@ SmoothJointBatch& set_up_smooth_joint_batch(RockSimulation& sim, const std::vect
 void install_smooth_joints(RockSimulation& sim, const std::vector<JointSet>& sets, double gap_ratio,
                            InstallationCounts& counts, bool bond_gapped) {
   SmoothJointBatch& sj = set_up_smooth_joint_batch(sim, sets, gap_ratio);
-  sim.request_contact_sort(); // installed in stable-id order (simulation.hpp)
   if (sets.empty())
     return;
   const ParticleStore& p = sim.particles();
@@ -323,7 +321,6 @@ OverstressedJoints count_overstressed_smooth_joints(const RockSimulation& sim,
 std::size_t install_unbonded_smooth_joints(RockSimulation& sim, const std::vector<JointSet>& sets,
                                            double gap_ratio) {
   SmoothJointBatch& sj = set_up_smooth_joint_batch(sim, sets, gap_ratio);
-  sim.request_contact_sort(); // installed in stable-id order (simulation.hpp)
   use_rock_new_pair_policy(sim);
   if (sets.empty())
     return 0;

@@ -36,11 +36,8 @@ namespace {
 // require_positive for particle i's value, with the message built only when it fails: set_radius
 // runs for every particle on every step of the genesis' expansion, and building the name string
 // each time was a measurable part of the genesis (session 12).
-bool positive_finite(double v) {
-  return std::isfinite(v) && v > 0.0;
-}
 void require_positive_of(std::uint32_t id, const char* what, double v) {
-  if (!positive_finite(v))
+  if (!(std::isfinite(v) && v > 0.0))
     require_positive("particle " + std::to_string(id) + what, v);
 }
 } // namespace

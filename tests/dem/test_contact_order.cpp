@@ -142,7 +142,7 @@ TEST_CASE("flat and smooth joints follow the particles' storage order after the 
   CHECK(sj_after == sj_keys);
 }
 
-TEST_CASE("joints installed mid-run are sorted at the next step (request_contact_sort)") {
+TEST_CASE("joints installed mid-run are sorted at the next step (install_contact asks for it)") {
   // As the tunnel does: the unbonded packing has run (its first rebuild re-sorted the particles),
   // then the bonds go in, and the particles do not move far enough for another rebuild.
   auto owned = shuffled_lattice(1, 11);

@@ -388,9 +388,7 @@ int run_study(Case& c, const RunOptions& options) {
         .field("setting", pts[i].label)
         .field("velocity_factor", pts[i].velocity_factor)
         .field("min_radius_factor", pts[i].radius_factor)
-        .field("timestep_safety", pts[i].timestep_safety > 0.0
-                                      ? pts[i].timestep_safety
-                                      : pts[i].inputs.loading.timestep_safety)
+        .field("timestep_safety", pts[i].inputs.loading.timestep_safety)
         .field("sigma_t_Pa", s)
         .field("change_vs_reference", change)
         .field("reference", pts[ref].label)

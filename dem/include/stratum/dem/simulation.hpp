@@ -284,8 +284,8 @@ protected:
   bool force_rebuild_ = true;
   std::size_t n_rebuilds_ = 0;
   /// The persistent batches are sorted after this step's pending erasures
-  /// (Simulation::sort_persistent_contacts_): set by a particle re-sort and by
-  /// request_contact_sort() (between steps too, so it is saved with the state).
+  /// (Simulation::sort_persistent_contacts_): set by a particle re-sort and by install_contact
+  /// (between steps too, so it is saved with the state).
   bool contact_sort_due_ = false;
   double cell_size_ = 0.0;
 
@@ -353,6 +353,11 @@ public:
     registry_.set(key, PairSlot{batch_index<B>(), slot});
     layout_dirty_ = true;
     timestep_due_ = true;
+    // The installations add contacts in stable-id order, which is scattered in storage order, and
+    // a run that installs bonds mid-way (the tunnel) may not re-sort its particles for a long
+    // time: the next step sorts the persistent batches (sort_persistent_contacts_).
+    if constexpr (batch_index<B>() != 0)
+      contact_sort_due_ = true;
     return slot;
   }
 
@@ -431,12 +436,6 @@ public:
     force_rebuild_ = true;
     layout_dirty_ = true;
   }
-
-  /// Puts the contacts of the persistent batches in the storage order of their particles at the
-  /// next step, after its pending erasures (sort_persistent_contacts_). The installations call it
-  /// (bond_installation.cpp): they add contacts in stable-id order, which is scattered in storage
-  /// order, and a run that installs bonds mid-way (the tunnel) may not re-sort for a long time.
-  void request_contact_sort() { contact_sort_due_ = true; }
 
   /// Forces a neighbour rebuild now (normally automatic).
   void rebuild_neighbours() {
@@ -555,15 +554,16 @@ private:
 
   // Puts the contacts of every batch but the linear one (which the rebuild re-makes in the
   // particles' order) in the storage order of their particles, by (min, max) of (i1, i2), after
-  // every particle re-sort, once the erasures pending from installations are applied (installing
-  // the smooth joints erases the flat joints they replace, and the compaction moves the last
-  // contacts into the holes). A batch keeps its contacts in installation order otherwise, and the
-  // installation runs in stable-id order, which the Morton re-sort scatters: a contiguous half of
-  // a 50 mm disc's flat joints then touched the other thread's particles for half of its
-  // references (docs/benchmarks.md, session 12), so each step moved those cache lines between the
-  // cores. The gather sums follow the contact order (layout_), so the order is a function of the
-  // state alone: deterministic, for any thread count. A batch with erasures still pending (only
-  // through the public rebuild_neighbours()) waits for the next re-sort (keep_only clears flags).
+  // every particle re-sort and installation (install_contact), once the erasures pending from
+  // installations are applied (installing the smooth joints erases the flat joints they replace,
+  // and the compaction moves the last contacts into the holes). A batch keeps its contacts in
+  // installation order otherwise, and the installation runs in stable-id order, which the Morton
+  // re-sort scatters: a contiguous half of a 50 mm disc's flat joints then touched the other
+  // thread's particles for half of its references (docs/benchmarks.md, session 12), so each step
+  // moved those cache lines between the cores. The gather sums follow the contact order (layout_),
+  // so the order is a function of the state alone: deterministic, for any thread count. A batch
+  // with erasures still pending (only through the public rebuild_neighbours()) waits for the next
+  // re-sort (keep_only clears flags).
   void sort_persistent_contacts_() {
     contact_sort_due_ = false;
     for_each_batch_([&](auto I, auto& b) {
