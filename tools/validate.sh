@@ -63,8 +63,11 @@ for r in poster_sandstone leubsdorfer_gneiss phyllite boryeong_shale slate; do
   run "nfs_$r" "$B/$r.toml" "${size[@]}" --set "test.seeds=$study_seeds" --set output.vtk=false
 done
 # 5. performance: one paper-size 50 mm disc (beta = 90 deg) to stop and the 7-angle one-seed curve
-# of 50 mm discs.
-run perf_disc50 "$B/basic.toml" --set "test.seeds=[1]" --set 'test.angles=["90 deg"]' --set output.vtk=false
+# of 50 mm discs. The disc runs twice on one packing cache (--packing-cache): the first run packs
+# and stores its specimen, the second (perf_disc50_warm) reads it, as a user's repeated runs do. The
+# report reads each log to say which of the two packed.
+run perf_disc50 "$B/basic.toml" --set "test.seeds=[1]" --set 'test.angles=["90 deg"]' --set output.vtk=false --packing-cache "$out/packing_cache"
+run perf_disc50_warm "$B/basic.toml" --set "test.seeds=[1]" --set 'test.angles=["90 deg"]' --set output.vtk=false --packing-cache "$out/packing_cache"
 run perf_curve50 "$B/basic.toml" --set "test.seeds=[1]" --set output.vtk=false
 # 4 at the paper size: four seeds at beta = 90 deg, at v and v/2 (one disc's change scatters by a few %).
 speed50=(--set 'test.seeds=[1,2,3,4]' --set 'test.angles=["90 deg"]' --set output.vtk=false)

@@ -264,15 +264,27 @@ def main():
     if c0:
         w(f"7-angle curve, {len(c0['seeds'])} seed(s), {'50' if full else '25'} mm disc: {c0['wall_s']:.1f} s wall including genesis "
           f"(slowest disc {c0['disc_wall_s_max']:.1f} s, four discs in flight on the two cores, run.specimens_per_thread = 2).")
+    def cached(name):
+        log = Path(out) / f"{name}.log"
+        return log.exists() and "from the packing cache" in log.read_text()
     p = load(out, "perf_disc50")
     if p:
         d = p["specimens"][0]
-        w(f" One paper-size 50 mm disc (beta = 90 deg): {d['wall_s']:.1f} s loading + {d['genesis_wall_s']:.1f} s genesis, "
+        how = "its packing read from the packing cache" if cached("perf_disc50") else "with its genesis"
+        w(f" One paper-size 50 mm disc (beta = 90 deg), {how}: {d['wall_s']:.1f} s loading + {d['genesis_wall_s']:.1f} s genesis, "
           f"{d['steps']} steps, {d['n_particles']} particles, sigma_t = {d['sigma_t_Pa'] * 1e-6:.3f} MPa "
           f"({p['wall_s']:.1f} s wall for the run{round_trip_of(out, 'perf_disc50')}; "
           f"target < 20 s: {'met' if p['wall_s'] < 20 else 'MISSED'}).")
     else:
         w(" The 50 mm single-disc timing run did not finish in this session.")
+    pw = load(out, "perf_disc50_warm")
+    if pw:
+        d = pw["specimens"][0]
+        how = "its packing read from the packing cache" if cached("perf_disc50_warm") else "with its genesis (the cache missed)"
+        w(f" The same disc run again on the packing cache of the first (`--packing-cache`), {how}: "
+          f"{pw['wall_s']:.1f} s wall ({d['wall_s']:.1f} s loading + {d['genesis_wall_s']:.3f} s for the packing"
+          f"{round_trip_of(out, 'perf_disc50_warm')}; sigma_t = {d['sigma_t_Pa'] * 1e-6:.3f} MPa, "
+          f"{'the same' if p and d['sigma_t_Pa'] == p['specimens'][0]['sigma_t_Pa'] else 'NOT the same'} as the first run).")
     c50 = load(out, "perf_curve50")
     if c50:
         gen = max(d["genesis_wall_s"] for d in c50["specimens"])

@@ -1,5 +1,6 @@
 // `stratum calibrate TARGETS.toml [--out DIR] [--set key=value]... [--evaluate] [--quiet]
-//  [--threads N]` (issue 8): finds the micro-parameters of a rock from lab targets by the paper's
+//  [--threads N] [--packing-cache DIR]` (issue 8): finds the micro-parameters of a rock from lab
+//  targets by the paper's
 // four-stage sequence ([P] §5, Fig. 12; calibration_stages.hpp), and writes DIR/summary.json,
 // DIR/calibrated_rock.toml, DIR/runs.csv and DIR/report.md (docs/calibration.md).
 //
@@ -33,6 +34,7 @@ void register_calibrate_command(CLI::App& app, std::function<int()>& action) {
     bool evaluate = false;
     bool quiet = false;
     int threads = 0;
+    std::string packing_cache;
   };
   auto opts = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
@@ -47,12 +49,17 @@ void register_calibrate_command(CLI::App& app, std::function<int()>& action) {
   cmd->add_flag("--quiet", opts->quiet, "no progress lines");
   cmd->add_option("--threads", opts->threads, "OpenMP threads (default: all cores)")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--packing-cache", opts->packing_cache,
+                  "directory of finished packings (created if missing): a seed whose packing an "
+                  "earlier run made is not packed again; results are bitwise the same");
   action = [opts]() {
     const std::filesystem::path out = opts->out.empty()
                                           ? std::filesystem::path("out") / opts->targets.stem()
                                           : std::filesystem::path(opts->out);
     if (opts->threads > 0)
       omp_set_num_threads(opts->threads);
+    const PackingCache cache =
+        opts->packing_cache.empty() ? PackingCache() : PackingCache(opts->packing_cache);
     Case c = Case::load(opts->targets, opts->overrides);
     const CalibrationInputs in = read_calibration_inputs(c); // throws CaseError: exit 2
     install_interrupt_handlers();
@@ -61,7 +68,7 @@ void register_calibrate_command(CLI::App& app, std::function<int()>& action) {
     // over the ranks (calibration_stages.cpp). Only rank 0 talks and writes.
     const bool root = mpi::is_root();
     try {
-      r = run_calibration(in, opts->evaluate, opts->quiet || !root);
+      r = run_calibration(in, opts->evaluate, opts->quiet || !root, cache);
     } catch (const CalibrationInterrupted&) {
       if (root)
         std::fprintf(

@@ -321,7 +321,8 @@ template <class F> void parallel_tasks(std::size_t n, F&& f) {
 // Genesis once per seed and family; memoised specimen results per (family, β, seed, parameters).
 class Evaluator {
 public:
-  Evaluator(const CalibrationInputs& in, bool quiet) : in_(in), quiet_(quiet) {}
+  Evaluator(const CalibrationInputs& in, bool quiet, const PackingCache& packing_cache)
+      : in_(in), quiet_(quiet), packing_cache_(packing_cache) {}
 
   int n_specimen_tests() const { return n_tests_; }
   double genesis_wall_s() const { return genesis_wall_; }
@@ -411,11 +412,13 @@ private:
       dem::GenesisParameters g = st.genesis;
       g.seed = static_cast<std::uint64_t>(st.seeds[i]);
       g.n_threads = 1;
-      packs[i] = dem::pack_specimen(g);
+      const CachedPacking cp = pack_specimen_cached(g, packing_cache_);
+      packs[i] = cp.packing;
       if (!quiet_) {
 #pragma omp critical(stratum_log)
         std::cerr << "genesis " << (fam == kUniaxial ? "uniaxial" : "disc") << " seed "
-                  << st.seeds[i] << ": " << packs[i].report.summary() << "\n";
+                  << st.seeds[i] << ": " << (cp.from_cache ? "from the packing cache: " : "")
+                  << packs[i].report.summary() << "\n";
       }
     });
     genesis_wall_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -503,6 +506,7 @@ private:
   std::map<Key, double> cache_;
   int n_tests_ = 0;
   double genesis_wall_ = 0.0;
+  PackingCache packing_cache_;
 };
 
 // Display of a parameter: case key, SI → display scale, unit.
@@ -520,7 +524,8 @@ constexpr ParameterInfo kSjCohesion{"smooth_joint.cohesion", 1e6, "MPa"};
 // The calibration proper: stages, passes, checks.
 class Calibration {
 public:
-  Calibration(const CalibrationInputs& in, bool quiet) : in_(in), quiet_(quiet), ev_(in, quiet) {}
+  Calibration(const CalibrationInputs& in, bool quiet, const PackingCache& packing_cache)
+      : in_(in), quiet_(quiet), ev_(in, quiet, packing_cache) {}
 
   CalibrationResult run(bool evaluate_only) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -889,8 +894,9 @@ private:
 
 } // namespace
 
-CalibrationResult run_calibration(const CalibrationInputs& in, bool evaluate_only, bool quiet) {
-  Calibration cal(in, quiet);
+CalibrationResult run_calibration(const CalibrationInputs& in, bool evaluate_only, bool quiet,
+                                  const PackingCache& packing_cache) {
+  Calibration cal(in, quiet, packing_cache);
   try {
     return cal.run(evaluate_only);
   } catch (const Interrupted&) {

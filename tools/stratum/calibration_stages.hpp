@@ -22,6 +22,7 @@
 // Evaluations are memoised by parameter set, so a value already measured is never re-run.
 #include "calibration_search.hpp"
 #include "case_file.hpp"
+#include "packing_cache.hpp"
 #include "platen_test.hpp"
 #include "rock_library.hpp"
 
@@ -157,8 +158,10 @@ struct CalibrationResult {
 };
 
 /// Runs the calibration (or, with evaluate_only, one evaluation of the starting rock for every
-/// target, which gives the targets the rock itself reaches). Throws on a failed specimen test.
-CalibrationResult run_calibration(const CalibrationInputs& in, bool evaluate_only, bool quiet);
+/// target, which gives the targets the rock itself reaches), taking packings from `packing_cache`
+/// when it holds them (packing_cache.hpp). Throws on a failed specimen test.
+CalibrationResult run_calibration(const CalibrationInputs& in, bool evaluate_only, bool quiet,
+                                  const PackingCache& packing_cache);
 
 /// Writes DIR/summary.json, DIR/calibrated_rock.toml, DIR/runs.csv and DIR/report.md (atomically).
 void write_calibration_outputs(const std::filesystem::path& dir, const CalibrationInputs& in,

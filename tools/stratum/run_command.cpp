@@ -1,5 +1,5 @@
 // `stratum run CASE.toml [--out DIR] [--set key=value]... [--restart DIR/checkpoint.h5
-//  [--allow-changed-case] [--allow-other-version]] [--quiet] [--threads N]`
+//  [--allow-changed-case] [--allow-other-version]] [--quiet] [--threads N] [--packing-cache DIR]`
 // Loads the case, applies the overrides, hands it to the scenario of its `kind`. --restart takes
 // the run index that an interrupted run leaves in its output directory (checkpoint_state.hpp).
 #include "case_file.hpp"
@@ -18,6 +18,7 @@ void register_run_command(CLI::App& app, std::function<int()>& action) {
   auto opts = std::make_shared<RunOptions>();
   auto out = std::make_shared<std::string>();
   auto restart = std::make_shared<std::string>();
+  auto cache = std::make_shared<std::string>();
   CLI::App* cmd =
       app.add_subcommand("run", "Run a case file (kind = brazilian, ucs, sweep, tunnel, "
                                 "elastic_hole, ...)");
@@ -43,7 +44,11 @@ void register_run_command(CLI::App& app, std::function<int()>& action) {
   cmd->add_flag("--quiet", opts->quiet, "no progress lines");
   cmd->add_option("--threads", opts->threads, "OpenMP threads (default: all cores)")
       ->check(CLI::NonNegativeNumber);
-  action = [opts, out, restart]() {
+  cmd->add_option("--packing-cache", *cache,
+                  "directory of finished packings (created if missing): a specimen whose packing "
+                  "an earlier run made is not packed again; results are bitwise the same "
+                  "(brazilian, ucs, sweep, tunnel with dem.packing = \"genesis\")");
+  action = [opts, out, restart, cache]() {
     RunOptions o = *opts;
     o.out_dir = out->empty() ? std::filesystem::path("out") / o.case_file.stem()
                              : std::filesystem::path(*out);
@@ -53,6 +58,8 @@ void register_run_command(CLI::App& app, std::function<int()>& action) {
     if (o.threads > 0) {
       omp_set_num_threads(o.threads);
     }
+    if (!cache->empty())
+      o.packing_cache = PackingCache(*cache);
     Case c = Case::load(o.case_file, o.overrides);
     const Scenario& s = scenario_for(c);
     if (o.restart && !s.restartable)

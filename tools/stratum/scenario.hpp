@@ -7,6 +7,7 @@
 // scenario: write tools/stratum/scenario_<kind>.cpp with a `Scenario make_<kind>_scenario()` and
 // add one line to all_scenarios() in scenario.cpp.
 #include "case_file.hpp"
+#include "packing_cache.hpp"
 
 #include <cstdint>
 #include <filesystem>
@@ -28,6 +29,7 @@ struct RunOptions {
   bool quiet = false;                           ///< --quiet: no progress lines
   bool resume = false;                          ///< --resume: skip finished specimens
   int threads = 0;                              ///< --threads (0: OpenMP default)
+  PackingCache packing_cache;                   ///< --packing-cache DIR (default: off)
   /// Tests (kind = tunnel): behave as if SIGINT arrived at the first checkpoint point at or after
   /// this DEM step (< 0: never).
   std::int64_t stop_at_step = -1;

@@ -362,11 +362,15 @@ BrazilianSetOutcome run_brazilian_set(const std::vector<BrazilianRun>& runs,
     std::size_t run, ia, is;
   };
   std::vector<Disc> discs;
-  std::vector<std::size_t> first_packing; // per run: index of its first seed's packing job
+  // Per run and seed, its packing job. Runs whose genesis is the same (a sweep over bond, joint or
+  // loading parameters) share one job per seed, as the angles of a run do (spec §7.1): the genesis
+  // is deterministic, so each gets the packing its own genesis would have made.
+  std::vector<std::vector<std::size_t>> packing_of;
+  std::map<std::string, std::size_t> job_of_key;
   std::vector<PackingJob> packing_jobs;
   for (std::size_t r = 0; r < runs.size(); ++r) {
     const BrazilianInputs& in = *runs[r].inputs;
-    first_packing.push_back(packing_jobs.size());
+    packing_of.emplace_back();
     for (std::int64_t seed : in.seeds) {
       PackingJob pj;
       pj.parameters = in.genesis;
@@ -374,7 +378,11 @@ BrazilianSetOutcome run_brazilian_set(const std::vector<BrazilianRun>& runs,
       pj.label = runs[r].label + "seed_" + std::to_string(seed);
       pj.dem_threads = in.dem_threads;
       pj.needed = false;
-      packing_jobs.push_back(pj);
+      const auto [it, fresh] =
+          job_of_key.emplace(packing_cache_key(pj.parameters), packing_jobs.size());
+      if (fresh)
+        packing_jobs.push_back(pj);
+      packing_of.back().push_back(it->second);
     }
     for (std::size_t ia = 0; ia < in.angles.size(); ++ia)
       for (std::size_t is = 0; is < in.seeds.size(); ++is)
@@ -429,10 +437,10 @@ BrazilianSetOutcome run_brazilian_set(const std::vector<BrazilianRun>& runs,
   }
   for (std::size_t k = 0; k < discs.size(); ++k)
     if (known.empty() || !known[k])
-      packing_jobs[first_packing[discs[k].run] + discs[k].is].needed = true;
+      packing_jobs[packing_of[discs[k].run][discs[k].is]].needed = true;
 
   // 2. Genesis once per seed (spec §7.1), over the ranks; every rank gets every packing.
-  const PackingSet packings = pack_specimens(packing_jobs, quiet);
+  const PackingSet packings = pack_specimens(packing_jobs, quiet, options.packing_cache);
   BrazilianSetOutcome out;
   if (packings.interrupted) {
     out.interrupted = true;
@@ -454,7 +462,7 @@ BrazilianSetOutcome run_brazilian_set(const std::vector<BrazilianRun>& runs,
   s.run = [&](const SpecimenTask& t) -> std::optional<std::string> {
     const Disc& d = discs[t.index];
     const BrazilianInputs& in = *runs[d.run].inputs;
-    const std::size_t pj = first_packing[d.run] + d.is;
+    const std::size_t pj = packing_of[d.run][d.is];
     if (!packings.packings[pj])
       throw std::runtime_error(packings.errors[pj].empty() ? "no packing" : packings.errors[pj]);
     auto progress = [&](const LoadSample& ls) {
@@ -661,6 +669,7 @@ int run(Case& c, const RunOptions& options) {
   BrazilianRunOptions ro;
   ro.quiet = options.quiet;
   ro.resume = options.resume || options.restart.has_value();
+  ro.packing_cache = options.packing_cache;
   const BrazilianSetOutcome o = run_brazilian_set({br}, ro);
   if (const int code = incomplete_set_status(o.interrupted, o.failures, options); code >= 0)
     return code;

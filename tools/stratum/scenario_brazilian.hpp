@@ -95,7 +95,8 @@ struct BrazilianRun {
 
 struct BrazilianRunOptions {
   bool quiet = false;
-  bool resume = false; ///< skip discs whose disc_result.json holds this case's result
+  bool resume = false;        ///< skip discs whose disc_result.json holds this case's result
+  PackingCache packing_cache; ///< packings of earlier runs (packing_cache.hpp; default: off)
 };
 
 struct BrazilianSetOutcome {

@@ -256,6 +256,7 @@ BrazilianSetOutcome run_points(const std::vector<Point>& pts, const RunOptions& 
   BrazilianRunOptions ro;
   ro.quiet = options.quiet;
   ro.resume = options.resume || options.restart.has_value();
+  ro.packing_cache = options.packing_cache;
   BrazilianSetOutcome o = run_brazilian_set(runs, ro);
   if (mpi::is_root() && o.complete())
     for (std::size_t i = 0; i < pts.size(); ++i)

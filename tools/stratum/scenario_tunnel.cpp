@@ -342,7 +342,12 @@ int run(Case& c, const RunOptions& options) {
   if (ck.resumed()) {
     pk = ck.packing(in.genesis);
   } else if (in.packing == "genesis") {
-    pk = dem::pack_specimen(in.genesis); // a circular vessel for the ring (read_inputs)
+    // A circular vessel for the ring (read_inputs); from the cache when an earlier run made it.
+    const CachedPacking cp = pack_specimen_cached(in.genesis, options.packing_cache);
+    pk = cp.packing;
+    if (cp.from_cache)
+      say("packing from the cache " + options.packing_cache.file_for(in.genesis).string() +
+          " (its genesis took " + std::to_string(cp.original_wall_seconds) + " s)");
   } else {
     // Box packing of the DEM core (box_packing.hpp): radius expansion in a square box of
     // frictionless walls, the locked-in stress installed by radius scaling. The count gives the

@@ -351,7 +351,7 @@ int run(Case& c, const RunOptions& options) {
         pj.needed = true;
     packing_jobs.push_back(pj);
   }
-  const PackingSet packings = pack_specimens(packing_jobs, quiet);
+  const PackingSet packings = pack_specimens(packing_jobs, quiet, options.packing_cache);
   if (packings.interrupted)
     return mpi::is_root() ? report_interrupted(options) : 130;
   ProgressReporter reporter = ProgressReporter::for_stderr(quiet);

@@ -2,6 +2,7 @@
 #include "specimen_packings.hpp"
 
 #include "mpi_context.hpp"
+#include "packing_cache.hpp"
 #include "specimen_scheduler.hpp"
 
 #include <cstdint>
@@ -83,7 +84,8 @@ dem::Packing packing_from_bytes(const std::string& bytes,
   return p;
 }
 
-PackingSet pack_specimens(const std::vector<PackingJob>& jobs, bool quiet) {
+PackingSet pack_specimens(const std::vector<PackingJob>& jobs, bool quiet,
+                          const PackingCache& cache) {
   // Only the needed jobs are scheduled; `map` takes a schedule index to a job index.
   std::vector<std::size_t> map;
   for (std::size_t i = 0; i < jobs.size(); ++i)
@@ -93,16 +95,33 @@ PackingSet pack_specimens(const std::vector<PackingJob>& jobs, bool quiet) {
   s.n_jobs = map.size();
   s.results_on_every_rank = true;
   s.label = [&](std::size_t k) { return jobs[map[k]].label; };
+  // A result is one byte, 'C' (from the cache) or 'G' (a genesis), then the packing; a cached one
+  // also carries the genesis time of the run that made it, for the log.
   s.run = [&](const SpecimenTask& t) -> std::optional<std::string> {
     dem::GenesisParameters g = jobs[map[t.index]].parameters;
     g.n_threads = t.dem_threads(jobs[map[t.index]].dem_threads);
-    return packing_to_bytes(dem::pack_specimen(g));
+    const CachedPacking c = pack_specimen_cached(g, cache);
+    std::string out(1, c.from_cache ? 'C' : 'G');
+    out.append(reinterpret_cast<const char*>(&c.original_wall_seconds), sizeof(double));
+    return out + packing_to_bytes(c.packing);
+  };
+  auto unwrap = [&](std::size_t k, const std::string& bytes) {
+    if (bytes.size() < 1 + sizeof(double))
+      throw std::runtime_error("packing bytes: truncated");
+    return packing_from_bytes(bytes.substr(1 + sizeof(double)), jobs[map[k]].parameters);
   };
   if (!quiet)
     s.on_result = [&](std::size_t k, const std::string& bytes, int rank) {
-      const dem::Packing p = packing_from_bytes(bytes, jobs[map[k]].parameters);
-      std::cerr << "genesis " << jobs[map[k]].label << " (rank " << rank
-                << "): " << p.report.summary() << "\n";
+      const dem::Packing p = unwrap(k, bytes);
+      std::cerr << "genesis " << jobs[map[k]].label << " (rank " << rank << "): ";
+      if (bytes[0] == 'C') {
+        double made = 0.0;
+        std::memcpy(&made, bytes.data() + 1, sizeof made);
+        std::cerr << "from the packing cache " << cache.file_for(jobs[map[k]].parameters).string()
+                  << " (its genesis took " << made << " s; read in " << p.report.wall_seconds
+                  << " s): ";
+      }
+      std::cerr << p.report.summary() << "\n";
     };
   const ScheduleOutcome o = run_specimens(s);
   PackingSet out;
@@ -111,7 +130,7 @@ PackingSet pack_specimens(const std::vector<PackingJob>& jobs, bool quiet) {
   out.interrupted = o.interrupted;
   for (std::size_t k = 0; k < map.size(); ++k)
     if (o.results[k])
-      out.packings[map[k]] = packing_from_bytes(*o.results[k], jobs[map[k]].parameters);
+      out.packings[map[k]] = unwrap(k, *o.results[k]);
   for (const auto& f : o.failures)
     out.errors[map[f.index]] = "genesis failed (rank " + std::to_string(f.rank) + "): " + f.message;
   return out;

@@ -30,9 +30,12 @@ struct PackingSet {
   bool interrupted = false;
 };
 
-/// Packs every needed job (collective over the ranks); rank 0 logs each packing's report unless
-/// quiet.
-PackingSet pack_specimens(const std::vector<PackingJob>& jobs, bool quiet);
+class PackingCache;
+
+/// Packs every needed job (collective over the ranks), taking a packing from `cache` when it holds
+/// it (packing_cache.hpp); rank 0 logs each packing's report unless quiet.
+PackingSet pack_specimens(const std::vector<PackingJob>& jobs, bool quiet,
+                          const PackingCache& cache);
 
 /// A packing as bytes (positions, radii, report; bitwise) and back. The parameters are not
 /// stored: from_bytes takes them from the job.
