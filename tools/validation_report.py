@@ -370,7 +370,11 @@ def main():
       "order above, whose cache lines crossed between the cores every step: with the joints sorted, a 50 mm "
       "disc's loading step on two threads takes 220 us against 555 us before, in the slow state (one thread: "
       "359 against 398 us), and the governor now keeps both threads in that state too. The genesis (a linear "
-      "packing, not affected) still takes 7-9 s depending on the state.")
+      "packing, not affected) still takes 7-9 s depending on the state. Session 13: the cold 50 mm disc of "
+      "section 5 (genesis + loading) meets the 20 s target only when the host is in its fast state (19.8 s at "
+      "a 100 ns round trip in this run); in the slow state it takes 23.2-23.4 s (390 ns, docs/benchmarks.md "
+      "session 13). `--packing-cache` (docs/output.md) takes the genesis out of every run after the first "
+      "with the same specimen: 14.7-15.0 s in either state, with the same sigma_t bit for bit.")
     w("- Section 4's 50 mm pair with four more seeds (session 12, outside this script: the same commands with "
       "`test.seeds=[5,6,7,8]`): sigma_t at v = 7.204 6.955 7.496 6.819 MPa, at v/2 = 7.124 6.759 7.500 "
       "6.671 MPa, per disc -1.1 -2.8 +0.0 -2.2 %, seed mean -1.5 %. Over seeds 1-8 the mean changes by "

@@ -186,4 +186,12 @@ TEST_CASE("stratum run --packing-cache: the second run takes the packing and wri
   CHECK(c.output.find("not_a_dir") != std::string::npos);
   CHECK(c.output.find("not a directory") != std::string::npos);
   CHECK_FALSE(std::filesystem::exists(dir / "c"));
+
+  // A case refused for bad input creates neither its output nor a new cache directory.
+  write_text(dir / "case.toml", small_disc_case("[test]\nangles = [\"95 deg\"]\n"));
+  const RunResult d = run("d", "new_cache");
+  INFO(d.output);
+  CHECK(d.exit_code == 2);
+  CHECK_FALSE(std::filesystem::exists(dir / "d"));
+  CHECK_FALSE(std::filesystem::exists(dir / "new_cache"));
 }

@@ -1,8 +1,7 @@
 // `stratum calibrate TARGETS.toml [--out DIR] [--set key=value]... [--evaluate] [--quiet]
 //  [--threads N] [--packing-cache DIR]` (issue 8): finds the micro-parameters of a rock from lab
-//  targets by the paper's
-// four-stage sequence ([P] §5, Fig. 12; calibration_stages.hpp), and writes DIR/summary.json,
-// DIR/calibrated_rock.toml, DIR/runs.csv and DIR/report.md (docs/calibration.md).
+// targets by the paper's four-stage sequence ([P] §5, Fig. 12; calibration_stages.hpp), and writes
+// DIR/summary.json, DIR/calibrated_rock.toml, DIR/runs.csv and DIR/report.md (docs/calibration.md).
 //
 //   stratum calibrate cases/calibration/boryeong_shale.toml --out out/cal_shale
 //   stratum calibrate cases/calibration/phyllite_self.toml --evaluate --out out/phyllite_eval

@@ -136,10 +136,7 @@ PackingCache::PackingCache(const std::filesystem::path& directory) : directory_(
   if (std::filesystem::exists(directory_, ec) && !std::filesystem::is_directory(directory_, ec))
     throw std::invalid_argument("--packing-cache " + directory_.string() +
                                 ": exists and is not a directory");
-  std::filesystem::create_directories(directory_, ec);
-  if (ec)
-    throw std::invalid_argument("--packing-cache " + directory_.string() +
-                                ": cannot create the directory: " + ec.message());
+  // The directory is made by the first store(), so a run refused for bad input creates nothing.
   (void)packing_cache_key(dem::GenesisParameters{}); // an unreadable executable fails here
 }
 
@@ -195,6 +192,10 @@ void PackingCache::store(const dem::Packing& p) const {
   bytes += payload;
   put_u64(bytes, fnv1a(bytes));
   try {
+    std::error_code ec;
+    std::filesystem::create_directories(directory_, ec);
+    if (ec)
+      throw std::runtime_error("cannot create " + directory_.string() + ": " + ec.message());
     write_file_atomically(file_for(p.parameters), bytes);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "warning: packing cache: %s (the run goes on without it)\n", e.what());

@@ -26,8 +26,8 @@ std::string packing_cache_key(const dem::GenesisParameters& g);
 class PackingCache {
 public:
   PackingCache() = default; ///< disabled: load() misses, store() does nothing
-  /// Uses (and creates) `directory`. Throws std::invalid_argument naming the path and the reason
-  /// when it is not a directory or cannot be created (or this executable cannot be read for the
+  /// Uses `directory` (made by the first store). Throws std::invalid_argument naming the path and
+  /// the reason when it exists and is not a directory (or this executable cannot be read for the
   /// key), before the run writes anything.
   explicit PackingCache(const std::filesystem::path& directory);
 
@@ -39,8 +39,8 @@ public:
   /// The cached packing of `g`, or nullopt when there is none or the file is unusable (then a
   /// warning on stderr names the file and the reason). The packing's parameters are `g`.
   std::optional<dem::Packing> load(const dem::GenesisParameters& g) const;
-  /// Writes `p` (its own parameters are the key) atomically; a failure is a warning on stderr,
-  /// not an error, since the run's results do not depend on it.
+  /// Writes `p` (its own parameters are the key) atomically, creating the directory if missing; a
+  /// failure is a warning on stderr, not an error, since the run's results do not depend on it.
   void store(const dem::Packing& p) const;
 
 private:
