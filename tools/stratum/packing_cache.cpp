@@ -19,10 +19,10 @@ namespace stratum::driver {
 
 namespace {
 
-// A new GenesisParameters field changes this size: add the field to packing_cache_key (or say
-// there why it does not decide the packing), then update the figure.
+// A new GenesisParameters field changes this size: add the field to packing_parameters_text (or
+// say there why it does not decide the packing), then update the figure.
 static_assert(sizeof(dem::GenesisParameters) == 232,
-              "GenesisParameters changed: update packing_cache_key");
+              "GenesisParameters changed: update packing_parameters_text");
 
 constexpr char kMagic[] = "stratum-packing-cache 1\n";
 
@@ -91,10 +91,8 @@ void line(std::string& out, const char* name, std::int64_t v) {
 
 } // namespace
 
-std::string packing_cache_key(const dem::GenesisParameters& g) {
-  static const std::string build = build_identity(); // ~10 ms, once per process
-  std::string k = "build = " + build + "\n";
-  k += g.shape == dem::VesselShape::circle ? "shape = circle\n" : "shape = rectangle\n";
+std::string packing_parameters_text(const dem::GenesisParameters& g) {
+  std::string k = g.shape == dem::VesselShape::circle ? "shape = circle\n" : "shape = rectangle\n";
   line(k, "diameter", g.diameter);
   line(k, "width", g.width);
   line(k, "height", g.height);
@@ -127,6 +125,11 @@ std::string packing_cache_key(const dem::GenesisParameters& g) {
   // Not keyed: n_threads (results do not depend on it, genesis.hpp), adaptive_threads (which
   // thread count runs a step) and verbose (logging).
   return k;
+}
+
+std::string packing_cache_key(const dem::GenesisParameters& g) {
+  static const std::string build = build_identity(); // ~10 ms, once per process
+  return "build = " + build + "\n" + packing_parameters_text(g);
 }
 
 PackingCache::PackingCache(const std::filesystem::path& directory) : directory_(directory) {

@@ -18,9 +18,14 @@
 
 namespace stratum::driver {
 
-/// The text every cached packing is keyed by: the build identity and each packing-deciding field
-/// of `g` in exact (hexadecimal floating-point) form. The thread count and the logging flags are
-/// not part of it: they do not change the packing.
+/// Each packing-deciding field of `g` in exact (hexadecimal floating-point) form: two parameter
+/// sets with the same text give the same packing. The thread count and the logging flags are not
+/// part of it: they do not change the packing.
+std::string packing_parameters_text(const dem::GenesisParameters& g);
+
+/// The text every cached packing is keyed by: the build identity (code version and a hash of the
+/// executable; throws std::invalid_argument if the executable cannot be read), then
+/// packing_parameters_text.
 std::string packing_cache_key(const dem::GenesisParameters& g);
 
 class PackingCache {

@@ -379,7 +379,7 @@ BrazilianSetOutcome run_brazilian_set(const std::vector<BrazilianRun>& runs,
       pj.dem_threads = in.dem_threads;
       pj.needed = false;
       const auto [it, fresh] =
-          job_of_key.emplace(packing_cache_key(pj.parameters), packing_jobs.size());
+          job_of_key.emplace(packing_parameters_text(pj.parameters), packing_jobs.size());
       if (fresh)
         packing_jobs.push_back(pj);
       packing_of.back().push_back(it->second);

@@ -106,9 +106,10 @@ struct BrazilianSetOutcome {
   bool complete() const;
 };
 
-/// Runs every disc of every run (collective over the MPI ranks): genesis once per (run, seed),
-/// then the discs; each completed disc's result is written atomically to
-/// out_dir/beta_XX/seed_N/disc_result.json. Statistics are computed when every disc succeeded.
+/// Runs every disc of every run (collective over the MPI ranks): genesis once per seed and set of
+/// genesis parameters (runs that differ only in other keys share it), then the discs; each
+/// completed disc's result is written atomically to out_dir/beta_XX/seed_N/disc_result.json.
+/// Statistics are computed when every disc succeeded.
 BrazilianSetOutcome run_brazilian_set(const std::vector<BrazilianRun>& runs,
                                       const BrazilianRunOptions& options);
 
