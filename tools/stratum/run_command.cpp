@@ -47,7 +47,8 @@ void register_run_command(CLI::App& app, std::function<int()>& action) {
   cmd->add_option("--packing-cache", *cache,
                   "directory of finished packings (created if missing): a specimen whose packing "
                   "an earlier run made is not packed again; results are bitwise the same "
-                  "(brazilian, ucs, sweep, tunnel with dem.packing = \"genesis\")");
+                  "(brazilian, ucs, sweep, convergence_study, tunnel with dem.packing = "
+                  "\"genesis\")");
   action = [opts, out, restart, cache]() {
     RunOptions o = *opts;
     o.out_dir = out->empty() ? std::filesystem::path("out") / o.case_file.stem()
