@@ -65,6 +65,14 @@ inline std::string small_disc_case(const std::string& extra) {
          extra;
 }
 
+/// How often `what` occurs in `text` (log lines of a run).
+inline std::size_t count_of(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (auto p = text.find(what); p != std::string::npos; p = text.find(what, p + 1))
+    ++n;
+  return n;
+}
+
 /// The number after the first `"key":` in the JSON text s (summary.json); fails the test if the
 /// key is missing.
 inline double json_number(const std::string& s, const std::string& key) {

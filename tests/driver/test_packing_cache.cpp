@@ -2,7 +2,8 @@
 // The packing cache (tools/stratum/packing_cache.hpp): every packing-deciding genesis field is in
 // the key and nothing else; a stored packing loads bitwise; a damaged, truncated or foreign file is
 // not used; a bad --packing-cache is an error before anything is written; and a second `stratum
-// run` on the cache writes the first run's load curve byte for byte without a genesis.
+// run` on the cache writes the first run's load curve byte for byte without a genesis, as do a
+// tunnel run and a `stratum calibrate --evaluate`.
 #include "packing_cache.hpp"
 #include "scenario_test_util.hpp"
 
@@ -32,6 +33,19 @@ stratum::dem::Packing small_packing(const GenesisParameters& g) {
   p.report.mean_stress = 91842.0;
   p.report.wall_seconds = 8.3;
   return p;
+}
+
+// A CSV's text without its last column (wall_s in runs.csv).
+std::string without_last_column(const std::string& csv) {
+  std::string out;
+  std::size_t begin = 0;
+  while (begin < csv.size()) {
+    const std::size_t end = csv.find('\n', begin);
+    const std::string row = csv.substr(begin, end - begin);
+    out += row.substr(0, row.rfind(',')) + "\n";
+    begin = end == std::string::npos ? csv.size() : end + 1;
+  }
+  return out;
 }
 
 void flip_byte(const std::filesystem::path& f, std::size_t from_end) {
@@ -194,4 +208,55 @@ TEST_CASE("stratum run --packing-cache: the second run takes the packing and wri
   CHECK(d.exit_code == 2);
   CHECK_FALSE(std::filesystem::exists(dir / "d"));
   CHECK_FALSE(std::filesystem::exists(dir / "new_cache"));
+}
+
+TEST_CASE("--packing-cache: a tunnel run and a calibration read the packings of their first run") {
+  const auto dir = scratch_dir("packing_cache_tunnel_calibrate");
+  // A 4 m DEM region of 20-33 cm disks around a 1.2 m tunnel (~240 particles, about a second).
+  write_text(
+      dir / "tunnel.toml",
+      "kind = \"tunnel\"\n[rock]\nname = \"phyllite\"\n"
+      "[dem]\nregion_size = \"4 m\"\nmin_radius = \"0.1 m\"\nporosity_tolerance = 0.03\n"
+      "[grid]\nsize = \"16 m\"\nradial_zones = 8\ngrading = 4\n"
+      "[tunnel]\ndiameter = \"1.2 m\"\nrelaxation_steps = 2000\n"
+      "[solve]\ncrack_window = 2000\nequilibrium_max_steps = 20000\nfinal_max_steps = 30000\n"
+      "[layers]\nangle = \"45 deg\"\n[output]\nvtk = false\n");
+  auto tunnel = [&](const std::string& out) {
+    return run_stratum("run " + (dir / "tunnel.toml").string() + " --out " + (dir / out).string() +
+                       " --threads 2 --packing-cache " + (dir / "cache").string());
+  };
+  const RunResult t1 = tunnel("t1");
+  INFO(t1.output);
+  REQUIRE(t1.exit_code == 0);
+  CHECK(t1.output.find("packing from the cache") == std::string::npos);
+  const RunResult t2 = tunnel("t2");
+  INFO(t2.output);
+  REQUIRE(t2.exit_code == 0);
+  CHECK(t2.output.find("packing from the cache") != std::string::npos);
+  const std::string cracks = read_text(dir / "t1" / "cracks.csv");
+  CHECK(cracks.size() > 30);
+  CHECK(read_text(dir / "t2" / "cracks.csv") == cracks);
+
+  // The tiny specimens of test_calibrate.cpp.
+  write_text(dir / "targets.toml",
+             "[rock]\nname = \"phyllite\"\n[targets]\nE0 = \"20 GPa\"\nE90 = \"15 GPa\"\n"
+             "sigma_t_90 = \"5 MPa\"\n[specimen]\nporosity_tolerance = 0.03\n"
+             "genesis_modulus = \"46 GPa\"\n[uniaxial]\nwidth = \"8 mm\"\nheight = \"16 mm\"\n"
+             "[brazilian]\ndiameter = \"10 mm\"\n");
+  auto calibrate = [&](const std::string& out) {
+    return run_stratum("calibrate " + (dir / "targets.toml").string() + " --evaluate --out " +
+                       (dir / out).string() + " --threads 2 --packing-cache " +
+                       (dir / "cache").string());
+  };
+  const RunResult c1 = calibrate("c1");
+  INFO(c1.output);
+  REQUIRE(c1.exit_code == 0);
+  CHECK(c1.output.find("from the packing cache") == std::string::npos);
+  const RunResult c2 = calibrate("c2");
+  INFO(c2.output);
+  REQUIRE(c2.exit_code == 0);
+  CHECK(count_of(c2.output, "from the packing cache") == 2); // the uniaxial and the disc packing
+  const std::string runs = without_last_column(read_text(dir / "c1" / "runs.csv"));
+  CHECK(runs.find("evaluate") != std::string::npos);
+  CHECK(without_last_column(read_text(dir / "c2" / "runs.csv")) == runs);
 }

@@ -10,17 +10,6 @@
 
 using namespace scenario_test;
 
-namespace {
-
-std::size_t count_of(const std::string& text, const std::string& what) {
-  std::size_t n = 0;
-  for (auto p = text.find(what); p != std::string::npos; p = text.find(what, p + 1))
-    ++n;
-  return n;
-}
-
-} // namespace
-
 TEST_CASE("sweep over a bond parameter: one genesis per seed, each point as its own run") {
   const auto dir = scratch_dir("sweep_shared_packings");
   write_text(
