@@ -221,18 +221,18 @@ TEST_CASE("--packing-cache: a tunnel run and a calibration read the packings of 
       "[tunnel]\ndiameter = \"1.2 m\"\nrelaxation_steps = 2000\n"
       "[solve]\ncrack_window = 2000\nequilibrium_max_steps = 20000\nfinal_max_steps = 30000\n"
       "[layers]\nangle = \"45 deg\"\n[output]\nvtk = false\n");
-  auto tunnel = [&](const std::string& out) {
-    return run_stratum("run " + (dir / "tunnel.toml").string() + " --out " + (dir / out).string() +
-                       " --threads 2 --packing-cache " + (dir / "cache").string());
+  // `stratum ARGS --out DIR/out --threads 2 --packing-cache DIR/cache`, which must succeed; returns
+  // how often its log says it read a packing from the cache.
+  auto cache_hits = [&](const std::string& args, const std::string& out) {
+    const RunResult r = run_stratum(args + " --out " + (dir / out).string() +
+                                    " --threads 2 --packing-cache " + (dir / "cache").string());
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    return count_of(r.output, "from the cache") + count_of(r.output, "from the packing cache");
   };
-  const RunResult t1 = tunnel("t1");
-  INFO(t1.output);
-  REQUIRE(t1.exit_code == 0);
-  CHECK(t1.output.find("packing from the cache") == std::string::npos);
-  const RunResult t2 = tunnel("t2");
-  INFO(t2.output);
-  REQUIRE(t2.exit_code == 0);
-  CHECK(t2.output.find("packing from the cache") != std::string::npos);
+  const std::string tunnel = "run " + (dir / "tunnel.toml").string();
+  CHECK(cache_hits(tunnel, "t1") == 0);
+  CHECK(cache_hits(tunnel, "t2") == 1);
   const std::string cracks = read_text(dir / "t1" / "cracks.csv");
   CHECK(cracks.size() > 30);
   CHECK(read_text(dir / "t2" / "cracks.csv") == cracks);
@@ -243,19 +243,9 @@ TEST_CASE("--packing-cache: a tunnel run and a calibration read the packings of 
              "sigma_t_90 = \"5 MPa\"\n[specimen]\nporosity_tolerance = 0.03\n"
              "genesis_modulus = \"46 GPa\"\n[uniaxial]\nwidth = \"8 mm\"\nheight = \"16 mm\"\n"
              "[brazilian]\ndiameter = \"10 mm\"\n");
-  auto calibrate = [&](const std::string& out) {
-    return run_stratum("calibrate " + (dir / "targets.toml").string() + " --evaluate --out " +
-                       (dir / out).string() + " --threads 2 --packing-cache " +
-                       (dir / "cache").string());
-  };
-  const RunResult c1 = calibrate("c1");
-  INFO(c1.output);
-  REQUIRE(c1.exit_code == 0);
-  CHECK(c1.output.find("from the packing cache") == std::string::npos);
-  const RunResult c2 = calibrate("c2");
-  INFO(c2.output);
-  REQUIRE(c2.exit_code == 0);
-  CHECK(count_of(c2.output, "from the packing cache") == 2); // the uniaxial and the disc packing
+  const std::string calibrate = "calibrate " + (dir / "targets.toml").string() + " --evaluate";
+  CHECK(cache_hits(calibrate, "c1") == 0);
+  CHECK(cache_hits(calibrate, "c2") == 2); // the uniaxial and the disc packing
   const std::string runs = without_last_column(read_text(dir / "c1" / "runs.csv"));
   CHECK(runs.find("evaluate") != std::string::npos);
   CHECK(without_last_column(read_text(dir / "c2" / "runs.csv")) == runs);
