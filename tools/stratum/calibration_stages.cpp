@@ -412,8 +412,8 @@ private:
       dem::GenesisParameters g = st.genesis;
       g.seed = static_cast<std::uint64_t>(st.seeds[i]);
       g.n_threads = 1;
-      const CachedPacking cp = pack_specimen_cached(g, packing_cache_);
-      packs[i] = cp.packing;
+      CachedPacking cp = pack_specimen_cached(g, packing_cache_);
+      packs[i] = std::move(cp.packing);
       if (!quiet_) {
 #pragma omp critical(stratum_log)
         std::cerr << "genesis " << (fam == kUniaxial ? "uniaxial" : "disc") << " seed "

@@ -26,15 +26,6 @@ static_assert(sizeof(dem::GenesisParameters) == 232,
 
 constexpr char kMagic[] = "stratum-packing-cache 1\n";
 
-std::uint64_t fnv1a(std::string_view bytes) {
-  std::uint64_t h = 14695981039346656037ULL; // FNV-1a 64-bit offset basis and prime
-  for (unsigned char c : bytes) {
-    h ^= c;
-    h *= 1099511628211ULL;
-  }
-  return h;
-}
-
 void put_u64(std::string& out, std::uint64_t v) {
   char buf[sizeof v];
   std::memcpy(buf, &v, sizeof v);
@@ -68,9 +59,7 @@ std::string build_identity() {
   if (!in || exe.empty())
     throw std::invalid_argument("--packing-cache: cannot read this executable (/proc/self/exe), "
                                 "so a packing made by another build could not be told apart");
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(fnv1a(exe)));
-  return code_version() + " executable " + buf;
+  return code_version() + " executable " + text_fingerprint(exe);
 }
 
 void line(std::string& out, const char* name, double v) {
@@ -163,7 +152,7 @@ std::optional<dem::Packing> PackingCache::load(const dem::GenesisParameters& g) 
       throw std::runtime_error("truncated");
     std::size_t hash_pos = bytes.size() - 8;
     std::size_t pos = hash_pos;
-    if (take_u64(bytes, pos) != fnv1a(std::string_view(bytes).substr(0, hash_pos)))
+    if (take_u64(bytes, pos) != fnv1a64(std::string_view(bytes).substr(0, hash_pos)))
       throw std::runtime_error("damaged: the content hash does not match");
     pos = n_magic;
     const std::string key = take_bytes(bytes, pos);
@@ -193,7 +182,7 @@ void PackingCache::store(const dem::Packing& p) const {
   const std::string payload = packing_to_bytes(p);
   put_u64(bytes, payload.size());
   bytes += payload;
-  put_u64(bytes, fnv1a(bytes));
+  put_u64(bytes, fnv1a64(bytes));
   try {
     std::error_code ec;
     std::filesystem::create_directories(directory_, ec);

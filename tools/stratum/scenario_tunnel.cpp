@@ -343,8 +343,8 @@ int run(Case& c, const RunOptions& options) {
     pk = ck.packing(in.genesis);
   } else if (in.packing == "genesis") {
     // A circular vessel for the ring (read_inputs); from the cache when an earlier run made it.
-    const CachedPacking cp = pack_specimen_cached(in.genesis, options.packing_cache);
-    pk = cp.packing;
+    CachedPacking cp = pack_specimen_cached(in.genesis, options.packing_cache);
+    pk = std::move(cp.packing);
     if (cp.from_cache)
       say("packing from the cache " + options.packing_cache.file_for(in.genesis).string() +
           " (its genesis took " + std::to_string(cp.original_wall_seconds) + " s)");

@@ -482,14 +482,18 @@ int incomplete_set_status(bool interrupted, const std::vector<SpecimenFailure>& 
   return -1;
 }
 
-std::string text_fingerprint(const std::string& text) {
+std::uint64_t fnv1a64(std::string_view bytes) {
   std::uint64_t h = 14695981039346656037ULL; // FNV-1a 64-bit offset basis and prime
-  for (unsigned char c : text) {
+  for (unsigned char c : bytes) {
     h ^= c;
     h *= 1099511628211ULL;
   }
+  return h;
+}
+
+std::string text_fingerprint(const std::string& text) {
   char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(fnv1a64(text)));
   return buf;
 }
 

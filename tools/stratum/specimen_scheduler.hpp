@@ -27,10 +27,12 @@
 #include <algorithm>
 #include <atomic>
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace stratum::driver {
@@ -145,8 +147,11 @@ struct RunOptions;
 int incomplete_set_status(bool interrupted, const std::vector<SpecimenFailure>& failures,
                           const RunOptions& options);
 
-/// 64-bit FNV-1a of `text` as 16 hex digits: the fingerprint a result file carries of the case
-/// that produced it.
+/// 64-bit FNV-1a of `bytes` (also the content hash of a packing-cache file, packing_cache.cpp).
+std::uint64_t fnv1a64(std::string_view bytes);
+
+/// fnv1a64 of `text` as 16 hex digits: the fingerprint a result file carries of the case that
+/// produced it.
 std::string text_fingerprint(const std::string& text);
 
 } // namespace stratum::driver
