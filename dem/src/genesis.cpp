@@ -188,6 +188,20 @@ constexpr double fire_alpha_start = 0.1;
 constexpr double fire_alpha_decay = 0.99;
 constexpr int fire_n_min = 5;
 
+// FIRE's downhill mixing v <- (1 - alpha) v + c a (c = alpha |v| / |a|). Per particle, so threads
+// give the serial values (the sums that make c stay serial: their order is part of the packing);
+// a 50 mm disc spends 5 % of its genesis here.
+void fire_mix_velocities(ParticleStore& p, double alpha, double c, int n_threads) {
+  const std::size_t n = p.size();
+  if (n < 4096)
+    n_threads = 1;
+#pragma omp parallel for num_threads(n_threads) schedule(static) if (n_threads > 1)
+  for (std::size_t i = 0; i < n; ++i) {
+    p.vx[i] = (1.0 - alpha) * p.vx[i] + c * p.fx[i] * p.inv_mass[i];
+    p.vy[i] = (1.0 - alpha) * p.vy[i] + c * p.fy[i] * p.inv_mass[i];
+  }
+}
+
 class Packer {
 public:
   Packer(const GenesisParameters& gp, const std::vector<double>& x, const std::vector<double>& y,
@@ -279,11 +293,8 @@ public:
     }
     if (power > 0.0) {
       if (a2 > 0.0) {
-        const double c = fire_alpha_ * std::sqrt(v2 / a2);
-        for (std::size_t i = 0; i < n; ++i) {
-          p.vx[i] = (1.0 - fire_alpha_) * p.vx[i] + c * p.fx[i] * p.inv_mass[i];
-          p.vy[i] = (1.0 - fire_alpha_) * p.vy[i] + c * p.fy[i] * p.inv_mass[i];
-        }
+        fire_mix_velocities(p, fire_alpha_, fire_alpha_ * std::sqrt(v2 / a2),
+                            sim_.settings().n_threads);
       }
       if (++fire_downhill_ > fire_n_min)
         fire_alpha_ *= fire_alpha_decay;

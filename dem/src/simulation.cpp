@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <exception>
 #include <limits>
 #include <numbers>
 #include <sstream>
@@ -112,8 +113,13 @@ bool SimulationCore::needs_rebuild_() const {
   const ParticleStore& p = particles_;
   double grow = 0.0;
   if (particles_.radius_version() != radius_version_ref_) {
-    for (std::size_t i = 0; i < n; ++i)
-      grow = std::max(grow, p.radius[i] - r_ref_[i]);
+    if (grow_version_ != particles_.radius_version()) {
+      grow_ = 0.0;
+      for (std::size_t i = 0; i < n; ++i)
+        grow_ = std::max(grow_, p.radius[i] - r_ref_[i]);
+      grow_version_ = particles_.radius_version();
+    }
+    grow = grow_;
   }
   // max displacement + max growth bounds every particle's (displacement + growth)
   const double worst = std::sqrt(max_disp2_) + grow;
@@ -366,6 +372,7 @@ void SimulationCore::finish_rebuild_() {
   x_ref_ = particles_.x;
   y_ref_ = particles_.y;
   r_ref_ = particles_.radius;
+  grow_version_ = std::numeric_limits<std::uint64_t>::max(); // measured against r_ref_
   max_disp2_ = 0.0;
   radius_version_ref_ = particles_.radius_version();
   wall_ref_.resize(5 * walls_.size());
@@ -459,8 +466,12 @@ void SimulationCore::update_timestep_() {
   // Per-contact rotational stiffness on each side: K_s d^2 + K_b with d = |x_c - x_i| (§1.4).
   const std::size_t total = n_total_contacts_;
   std::vector<double> krot1(total, 0.0), krot2(total, 0.0);
+  // Both loops below are per element (the dt minimum is exact in any order), so threads give the
+  // serial values bit for bit; a genesis runs this every 50 steps (6 % of its wall time serial).
+  const int n_threads = n >= 4096 ? settings_.n_threads : 1;
   for (std::size_t b = 0; b < views_.size(); ++b) {
     const ContactPairs* v = views_[b];
+#pragma omp parallel for num_threads(n_threads) schedule(static) if (n_threads > 1)
     for (std::size_t c = 0; c < v->size(); ++c) {
       const std::size_t g = offsets_[b] + c;
       const std::uint32_t a = v->i1[c], bb = v->i2[c];
@@ -480,6 +491,11 @@ void SimulationCore::update_timestep_() {
   const double s = settings_.safety_factor;
   const double target = settings_.density_scaling_timestep;
   double dt_min = std::numeric_limits<double>::infinity();
+  // The invalid inertial scale (NaN stiffness) of the lowest index is rethrown after the loop,
+  // as the serial loop would throw it: an exception must not leave an OpenMP region.
+  std::exception_ptr bad_scale;
+  std::size_t bad_index = n;
+#pragma omp parallel for num_threads(n_threads) reduction(min : dt_min) if (n_threads > 1)
   for (std::size_t i = 0; i < n; ++i) {
     double ktr = 0.0, krot = 0.0;
     for (std::uint32_t e = gather_start_[i]; e < gather_start_[i + 1]; ++e) {
@@ -495,7 +511,13 @@ void SimulationCore::update_timestep_() {
       if (krot > 0.0)
         dti = std::min(dti, std::sqrt(p.inertia[i] / krot));
       const double scale = std::max(1.0, (target / (s * dti)) * (target / (s * dti)));
-      particles_.set_inertial_scale(i, scale);
+      try {
+        particles_.set_inertial_scale(i, scale);
+      } catch (...) {
+#pragma omp critical(stratum_dem_inertial_scale)
+        if (i < bad_index)
+          bad_scale = std::current_exception(), bad_index = i;
+      }
       continue;
     }
     double dti = std::sqrt(1.0 / (p.inv_mass[i] * ktr));
@@ -503,6 +525,8 @@ void SimulationCore::update_timestep_() {
       dti = std::min(dti, std::sqrt(1.0 / (p.inv_inertia[i] * krot)));
     dt_min = std::min(dt_min, dti);
   }
+  if (bad_scale)
+    std::rethrow_exception(bad_scale);
   // The stiffness arrays are needed only here: release them until the next update (24 bytes per
   // contact, a tenth of the total; issue 2 memory target).
   std::vector<double>().swap(ckn_), std::vector<double>().swap(cks_),

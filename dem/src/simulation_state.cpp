@@ -568,6 +568,7 @@ void SimulationCore::load_core_state_(const StateArchive& a) {
   timestep_settings_valid_ = f[4] != 0;
   std::copy(ts.begin(), ts.end(), timestep_settings_.begin());
   x_ref_ = std::move(x_ref), y_ref_ = std::move(y_ref), r_ref_ = std::move(r_ref);
+  grow_version_ = std::numeric_limits<std::uint64_t>::max(); // measured against the new r_ref_
   wall_ref_ = std::move(wall_ref);
   skin_ = a.scalar(c + "skin");
   max_disp2_ = a.scalar(c + "max_displacement_squared");

@@ -198,6 +198,30 @@ TEST_CASE("genesis: same seed gives the identical specimen; another seed another
   CHECK((c.x.size() != a.x.size() || c.x[0] != a.x[0]));
 }
 
+TEST_CASE("genesis: above the threaded-loop size the packing is the same on 1 and 2 threads") {
+  // The FIRE velocity update and the density-scaled masses (update_timestep_) run on threads
+  // from 4,096 particles on; the 8 mm disc above stays below that. A 40 mm disc has 4,653
+  // particles; short relaxations keep it to about a second (the packing's quality is not under
+  // test, so the tolerances are loose).
+  GenesisParameters gp;
+  gp.diameter = 40e-3;
+  gp.max_relax_steps = 300;
+  gp.max_stress_iterations = 4;
+  gp.stress_tolerance = 0.5;
+  gp.porosity_tolerance = 0.05;
+  gp.adaptive_threads = false;
+  gp.n_threads = 1;
+  const Packing a = pack_specimen(gp);
+  gp.n_threads = 2;
+  const Packing b = pack_specimen(gp);
+  REQUIRE(a.x.size() > 4096);
+  REQUIRE(a.x.size() == b.x.size());
+  CHECK(a.x == b.x); // bitwise
+  CHECK(a.y == b.y);
+  CHECK(a.radius == b.radius);
+  CHECK(a.report.n_steps == b.report.n_steps);
+}
+
 TEST_CASE("genesis: bad input names the parameter") {
   auto message = [](const GenesisParameters& gp) {
     try {

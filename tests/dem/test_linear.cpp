@@ -83,6 +83,64 @@ TEST_CASE("linear kernel: golden normal, shear and moments") {
   }
 }
 
+TEST_CASE("linear batch: the frictionless pass gives the full update's forces") {
+  // The genesis (mu = 0, no energy tracking) takes LinearBatch::update's frictionless pass,
+  // which skips the shear update. Against the full two-lane pass (the energy-tracking update,
+  // the same forces) with mu = 0: touching, open and odd-last pairs, spinning and sliding
+  // grains, and a shear history left from a frictional phase (a zero cap forgets it). Exact:
+  // the non-zero values are the same arithmetic, and the full pass's shear terms are signed
+  // zeros, which compare equal. The scalar kernel is a second reference to round-off.
+  ParticleStore p;
+  const double r = 0.5e-3, rho = 2800.0;
+  for (int k = 0; k < 7; ++k) // a row at 0.99 d spacing (touching), the last pair open
+    p.add(k * 0.99 * 2.0 * r + (k == 6 ? 5.0 * r : 0.0), 0.03 * r * (k % 3), r * (1.0 + 0.1 * k),
+          rho);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    p.vx[i] = 0.01 * double(i), p.vy[i] = -0.02 * double(i), p.omega[i] = 3.0 - double(i);
+  }
+  LinearBatch batch;
+  batch.model.friction = 0.0;
+  for (std::uint32_t i = 0; i + 1 < p.size(); ++i)
+    batch.add_contact(NewPair{i, i + 1, i, i + 1, 0.0}, p);
+  for (std::size_t c = 0; c < batch.shear_force.size(); ++c)
+    batch.shear_force[c] = 1e3 * (double(c) - 2.5); // history of an earlier frictional phase
+  const std::vector<double> fs_before = batch.shear_force;
+  std::vector<double> out(4 * batch.pairs.size(), -1.0), full(out);
+  LinearBatch reference = batch;
+  UpdateContext ctx;
+  ctx.track_energy = false;
+  BatchEnergy energy;
+  const double dt = 1e-8;
+  batch.update(p, dt, ctx, ForceSpan{out.data(), batch.pairs.size()}, energy);
+  ctx.track_energy = true;
+  reference.update(p, dt, ctx, ForceSpan{full.data(), batch.pairs.size()}, energy);
+  for (std::size_t k = 0; k < out.size(); ++k) {
+    INFO("force entry " << k);
+    CHECK(out[k] == full[k]);
+  }
+  CHECK(batch.shear_force == reference.shear_force);
+  std::size_t n_touching = 0;
+  for (std::size_t c = 0; c < batch.pairs.size(); ++c) {
+    const std::uint32_t a = batch.pairs.i1[c], b = batch.pairs.i2[c];
+    const PairKinematics k{p.x[a], p.y[a], p.vx[a], p.vy[a], p.omega[a], p.radius[a],
+                           p.x[b], p.y[b], p.vx[b], p.vy[b], p.omega[b], p.radius[b]};
+    const double kn = batch.model.normal_stiffness(p.radius[a], p.radius[b]);
+    const double ks = kn / batch.model.stiffness_ratio;
+    double fs = fs_before[c], strain = 0.0, friction = 0.0;
+    const ContactForce f =
+        linear_contact_force(k, kn, ks, 1.0 / ks, 0.0, dt, fs, false, strain, friction);
+    INFO("contact " << c);
+    n_touching += f.fx != 0.0 ? 1 : 0;
+    // 1e-12 relative: the lanes compute k_n as 2 E* min(R)^2 / (min(R) (R1 + R2)).
+    CHECK(out[4 * c] == doctest::Approx(f.fx).epsilon(1e-12));
+    CHECK(out[4 * c + 1] == doctest::Approx(f.fy).epsilon(1e-12));
+    CHECK(out[4 * c + 2] == f.m1);
+    CHECK(out[4 * c + 3] == f.m2);
+    CHECK(batch.shear_force[c] == fs);
+  }
+  CHECK(n_touching == 5); // five touching pairs and one open one were compared
+}
+
 namespace {
 struct ImpactResult {
   double duration, restitution, t_contact;

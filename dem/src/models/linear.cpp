@@ -40,8 +40,13 @@ struct LinearLoop {
   /// are finite there: dist >= R1 + R2 > 0); a pair with both open skips the arithmetic (a
   /// branch-free loop was measured 12 % slower in a packing at rest, where it is well predicted).
   /// An odd last contact fills both lanes and stores one.
-  template <bool Track, bool Strain>
+  ///
+  /// Frictionless (mu = 0, no energy tracking: the genesis, spec §6.1(4)) skips the shear
+  /// update: with a zero cap every shear force is a signed zero (copysign(0, trial)), so the
+  /// forces are fn n and the moments zero, bitwise the full update's non-zero values.
+  template <bool Track, bool Strain, bool Frictionless = false>
   void run(std::size_t begin, std::size_t end, double& sum_strain, double& sum_friction) const {
+    static_assert(!(Frictionless && Track), "the frictionless pass books no energy");
     using lanes::v2d;
     using lanes::v2m;
     // Local copies of the pointers: restrict on struct members does not stop the compiler from
@@ -72,11 +77,29 @@ struct LinearLoop {
       // 8 bytes per contact, the radii are loaded anyway, and it follows radius changes. One
       // division gives both k_n and 1/k_s: q = 1 / (min(R) (R1 + R2)).
       const v2d q = 1.0 / (rmin * rsum);
-      const v2d inv_ks = c_k_over * rsum * rsum * q;
       const v2d dx = lanes::load(px, b0, b1) - lanes::load(px, a0, a1);
       const v2d dy = lanes::load(py, b0, b1) - lanes::load(py, a0, a1);
       const v2d dist2 = dx * dx + dy * dy;
       const v2m touch = dist2 < rsum * rsum; // false for NaN positions, which then stay visible
+      if constexpr (Frictionless) {
+        v2d fx = zero, fy = zero;
+        if (lanes::any(touch)) {
+          const v2d kn = c_two_estar * rmin * rmin * q;
+          const v2d dist = lanes::sqrt(dist2), inv = 1.0 / dist;
+          const v2d fn = -kn * (dist - rsum);
+          fx = lanes::select(touch, fn * (dx * inv), zero);
+          fy = lanes::select(touch, fn * (dy * inv), zero);
+        }
+        double* o = po + 4 * c;
+        pfs[c] = 0.0;
+        o[0] = fx[0], o[1] = fy[0], o[2] = 0.0, o[3] = 0.0;
+        if (two) {
+          pfs[c + 1] = 0.0;
+          o[4] = fx[1], o[5] = fy[1], o[6] = 0.0, o[7] = 0.0;
+        }
+        continue;
+      }
+      const v2d inv_ks = c_k_over * rsum * rsum * q;
       const v2d fs_old{pfs[c], pfs[c1]};
       // An open contact releases its shear spring's energy (F_s is forgotten).
       const v2d release = 0.5 * fs_old * fs_old * inv_ks;
@@ -160,9 +183,14 @@ void LinearBatch::update(const ParticleStore& p, double dt, const UpdateContext&
   } else {
     constexpr std::size_t chunk = 256;
     const std::size_t n_chunks = (n + chunk - 1) / chunk;
+    const bool frictionless = model.friction == 0.0;
     for_each_block(n_chunks, ctx.n_threads, ctx.split, [&](std::size_t k) {
       double s = 0.0, f = 0.0;
-      loop.run<false, false>(k * chunk, std::min(n, (k + 1) * chunk), s, f);
+      const std::size_t b = k * chunk, e = std::min(n, (k + 1) * chunk);
+      if (frictionless)
+        loop.run<false, false, true>(b, e, s, f);
+      else
+        loop.run<false, false>(b, e, s, f);
     });
   }
 }

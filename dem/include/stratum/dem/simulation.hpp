@@ -36,6 +36,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <numbers>
 #include <span>
 #include <stdexcept>
@@ -281,6 +282,10 @@ protected:
   double skin_ = 0.0;
   double max_disp2_ = 0.0; ///< largest squared displacement since the rebuild (integrate_)
   std::uint64_t radius_version_ref_ = 0; ///< particles' radius_version at the last rebuild
+  /// needs_rebuild_'s largest radius growth since the rebuild, valid for radius version
+  /// grow_version_ (a genesis relaxation steps thousands of times at one set of radii).
+  mutable double grow_ = 0.0;
+  mutable std::uint64_t grow_version_ = std::numeric_limits<std::uint64_t>::max();
   bool force_rebuild_ = true;
   std::size_t n_rebuilds_ = 0;
   /// The persistent batches are sorted after this step's pending erasures
