@@ -406,6 +406,11 @@ PlatenTestResult run_platen_test(dem::RockSimulation& sim, dem::CrackLog& log,
     // forces are the same bitwise; a row written at the stop between two samples carries the
     // energies of the last sample (it is post-peak: no quasi-static check reads it).
     const bool sample = s % L.sample_interval == 0;
+    // The path integrals of the energy budget (damping, friction, boundary work) are read by
+    // nobody here, so the energy bookkeeping runs on the sample steps only: the other steps take
+    // the kernels without it (8 % of a flat-joint step, `stratum bench dem`), whose forces,
+    // histories and breaks are the same bitwise.
+    sim.settings().track_energy = L.track_energy && sample;
     if (dem_threads_now && (s & 1023) == 0)
       threads.set_max_threads(dem_threads_now());
     threads.timed_step(sim.settings().n_threads, [&] { sim.step(sample); });
