@@ -7,6 +7,7 @@
 #include <doctest/doctest.h>
 
 #include <atomic>
+#include <cmath>
 #include <vector>
 
 using namespace stratum::dem;
@@ -82,5 +83,48 @@ TEST_CASE("for_each_block visits every block once, with or without a split") {
         for (const auto& v : seen)
           REQUIRE(v.load() == 1);
       }
+  }
+}
+
+TEST_CASE("for_each_block_of_groups visits every block of every group once, and each thread the "
+          "same fraction of every group") {
+  // Groups as a simulation's batches have them: many blocks, few, one, none.
+  const std::vector<std::size_t> n_blocks{71, 9, 1, 0, 30};
+  for (int nt = 1; nt <= 3; ++nt) {
+    ThreadSplit split;
+    for (int rep = 0; rep < 3 * ThreadSplit::interval; ++rep) {
+      std::vector<std::vector<std::atomic<int>>> seen;
+      std::vector<std::vector<int>> owner;
+      for (std::size_t nb : n_blocks) {
+        seen.emplace_back(nb);
+        owner.emplace_back(nb, -1);
+      }
+      const std::vector<double> shares = split.shares(); // the call's update() may move them
+      for_each_block_of_groups(n_blocks, nt, &split, [&](std::size_t g, std::size_t b) {
+        ++seen[g][b];
+#ifdef _OPENMP
+        owner[g][b] = omp_get_thread_num();
+#else
+        owner[g][b] = 0;
+#endif
+      });
+      for (std::size_t g = 0; g < n_blocks.size(); ++g) {
+        for (std::size_t b = 0; b < n_blocks[g]; ++b) {
+          INFO("threads " << nt << ", group " << g << ", block " << b);
+          REQUIRE(seen[g][b].load() == 1);
+          // Contiguous per thread, in thread order: the owner never decreases along a group.
+          if (b > 0)
+            CHECK(owner[g][b] >= owner[g][b - 1]);
+        }
+      }
+      // The first group (71 blocks) follows the split's shares to within a block per thread.
+      if (nt > 1 && shares.size() == std::size_t(nt)) {
+        std::vector<int> count(std::size_t(nt), 0);
+        for (int o : owner[0])
+          ++count[std::size_t(o)];
+        for (int t = 0; t < nt; ++t)
+          CHECK(std::abs(count[std::size_t(t)] - shares[std::size_t(t)] * 71.0) <= 2.0);
+      }
+    }
   }
 }

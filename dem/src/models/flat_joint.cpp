@@ -384,42 +384,60 @@ template bool FlatJointModel::update_contacts<true, true>(
 
 void FlatJointBatch::update(const ParticleStore& p, double dt, const UpdateContext& ctx,
                             ForceSpan out, BatchEnergy& energy) {
+  const std::size_t n_blocks = begin_update(p, dt, ctx, out);
+  for_each_block(n_blocks, ctx.n_threads, ctx.split, [&](std::size_t blk) { update_block(blk); });
+  end_update(ctx, energy);
+}
+
+// Fixed blocks (independent of the thread count) with their own break lists and energy sums,
+// combined in block order: the results and the crack log are the same for any thread count. The
+// block size is even, so that the two-lane loop pairs the same contacts for any split, and it is
+// the lanes' chunk, so each chunk pairs the contacts it paired in blocks of 1024. The blocks go
+// to the threads by a measured split (thread_split.hpp): with an even split of 1024-contact
+// blocks a 50 mm disc's 17 blocks went 9 / 8 to the two threads.
+constexpr std::size_t flat_joint_block = 256;
+
+std::size_t FlatJointBatch::begin_update(const ParticleStore& p, double dt,
+                                         const UpdateContext& ctx, ForceSpan out) {
   const std::size_t n = pairs.size();
-  // Fixed blocks (independent of the thread count) with their own break lists and energy sums,
-  // combined in block order: the results and the crack log are the same for any thread count.
-  // The block size is even, so that the two-lane loop pairs the same contacts for any split, and
-  // it is the lanes' chunk, so each chunk pairs the contacts it paired in blocks of 1024. The
-  // blocks go to the threads by the batch's measured split (thread_split.hpp): with an even
-  // split of 1024-contact blocks a 50 mm disc's 17 blocks went 9 / 8 to the two threads.
-  constexpr std::size_t block = 256;
-  const std::size_t n_blocks = (n + block - 1) / block;
+  const std::size_t n_blocks = (n + flat_joint_block - 1) / flat_joint_block;
   if (block_breaks_.size() < n_blocks) {
     block_breaks_.resize(n_blocks);
   }
   block_sums_.assign(2 * n_blocks, 0.0);
   block_erase_.assign(n_blocks, 0);
+  pass_ = BlockedPass{&p, dt, out.data, n, ctx.track_energy, ctx.energy_snapshot};
+  return n_blocks;
+}
+
+void FlatJointBatch::update_block(std::size_t blk) {
+  const ParticleStore& p = *pass_.particles;
   const std::uint32_t* i1 = pairs.i1.data();
   const std::uint32_t* i2 = pairs.i2.data();
   std::uint8_t* erase = pairs.erase_flag.data();
-  const double erase_ratio = erase_gap_ratio;
-  const bool energy_on = ctx.track_energy, snapshot = ctx.energy_snapshot;
-  for_each_block(n_blocks, ctx.n_threads, ctx.split, [&](std::size_t blk) {
-    std::vector<BondBreak>& br = block_breaks_[blk];
-    br.clear();
-    double strain = 0.0, dissipated = 0.0;
-    const std::size_t begin = blk * block, end = std::min(n, (blk + 1) * block);
-    const bool erased =
-        !energy_on ? model.update_contacts<false, false>(begin, end, p, i1, i2, dt, erase_ratio,
-                                                         erase, out.data, br, strain, dissipated)
-        : snapshot ? model.update_contacts<true, true>(begin, end, p, i1, i2, dt, erase_ratio,
-                                                       erase, out.data, br, strain, dissipated)
-                   : model.update_contacts<true, false>(begin, end, p, i1, i2, dt, erase_ratio,
-                                                        erase, out.data, br, strain, dissipated);
-    if (erased)
-      block_erase_[blk] = 1;
-    block_sums_[2 * blk] = strain;
-    block_sums_[2 * blk + 1] = dissipated;
-  });
+  const double dt = pass_.dt, erase_ratio = erase_gap_ratio;
+  std::vector<BondBreak>& br = block_breaks_[blk];
+  br.clear();
+  double strain = 0.0, dissipated = 0.0;
+  const std::size_t begin = blk * flat_joint_block;
+  const std::size_t end = std::min(pass_.n, (blk + 1) * flat_joint_block);
+  const bool erased =
+      !pass_.track_energy
+          ? model.update_contacts<false, false>(begin, end, p, i1, i2, dt, erase_ratio, erase,
+                                                pass_.out, br, strain, dissipated)
+      : pass_.energy_snapshot
+          ? model.update_contacts<true, true>(begin, end, p, i1, i2, dt, erase_ratio, erase,
+                                              pass_.out, br, strain, dissipated)
+          : model.update_contacts<true, false>(begin, end, p, i1, i2, dt, erase_ratio, erase,
+                                               pass_.out, br, strain, dissipated);
+  if (erased)
+    block_erase_[blk] = 1;
+  block_sums_[2 * blk] = strain;
+  block_sums_[2 * blk + 1] = dissipated;
+}
+
+void FlatJointBatch::end_update(const UpdateContext& ctx, BatchEnergy& energy) {
+  const std::size_t n_blocks = (pass_.n + flat_joint_block - 1) / flat_joint_block;
   combine_block_results(n_blocks, block_sums_, block_erase_, block_breaks_, energy, pairs,
                         last_breaks_, crack_log, ctx);
 }

@@ -153,7 +153,27 @@ struct LinearLoop {
 
 void LinearBatch::update(const ParticleStore& p, double dt, const UpdateContext& ctx, ForceSpan out,
                          BatchEnergy& energy) {
+  const std::size_t n_blocks = begin_update(p, dt, ctx, out);
+  for_each_block(n_blocks, ctx.n_threads, ctx.split, [&](std::size_t blk) { update_block(blk); });
+  end_update(ctx, energy);
+}
+
+// Fixed blocks; with energy tracking their partial sums are added in block order, as block_sum
+// does (contact_store.hpp): the same for any thread count.
+constexpr std::size_t linear_block = 256;
+
+std::size_t LinearBatch::begin_update(const ParticleStore& p, double dt, const UpdateContext& ctx,
+                                      ForceSpan out) {
   const std::size_t n = pairs.size();
+  const std::size_t n_blocks = (n + linear_block - 1) / linear_block;
+  if (ctx.track_energy)
+    block_sums_.assign(2 * n_blocks, 0.0);
+  pass_ = BlockedPass{&p, dt, out.data, n, ctx.track_energy, ctx.energy_snapshot};
+  return n_blocks;
+}
+
+void LinearBatch::update_block(std::size_t blk) {
+  const ParticleStore& p = *pass_.particles;
   const double two_estar = 2.0 * model.effective_modulus;
   const LinearLoop loop{pairs.i1.data(),
                         pairs.i2.data(),
@@ -164,35 +184,40 @@ void LinearBatch::update(const ParticleStore& p, double dt, const UpdateContext&
                         p.omega.data(),
                         p.radius.data(),
                         shear_force.data(),
-                        out.data,
+                        pass_.out,
                         two_estar,
                         1.0 / model.stiffness_ratio,
                         model.stiffness_ratio / two_estar,
                         model.friction,
-                        dt};
-  if (ctx.track_energy) {
-    const auto sums =
-        block_sum<2>(n, ctx.n_threads, ctx.split, [&](std::size_t b, std::size_t e, double* acc) {
-          if (ctx.energy_snapshot)
-            loop.run<true, true>(b, e, acc[0], acc[1]);
-          else
-            loop.run<true, false>(b, e, acc[0], acc[1]);
-        });
-    energy.strain = sums[0];
-    energy.friction = sums[1];
-  } else {
-    constexpr std::size_t chunk = 256;
-    const std::size_t n_chunks = (n + chunk - 1) / chunk;
-    const bool frictionless = model.friction == 0.0;
-    for_each_block(n_chunks, ctx.n_threads, ctx.split, [&](std::size_t k) {
-      double s = 0.0, f = 0.0;
-      const std::size_t b = k * chunk, e = std::min(n, (k + 1) * chunk);
-      if (frictionless)
-        loop.run<false, false, true>(b, e, s, f);
-      else
-        loop.run<false, false>(b, e, s, f);
-    });
+                        pass_.dt};
+  const std::size_t b = blk * linear_block, e = std::min(pass_.n, (blk + 1) * linear_block);
+  if (pass_.track_energy) {
+    double acc[2] = {0.0, 0.0};
+    if (pass_.energy_snapshot)
+      loop.run<true, true>(b, e, acc[0], acc[1]);
+    else
+      loop.run<true, false>(b, e, acc[0], acc[1]);
+    block_sums_[2 * blk] = acc[0];
+    block_sums_[2 * blk + 1] = acc[1];
+    return;
   }
+  double s = 0.0, f = 0.0;
+  if (model.friction == 0.0)
+    loop.run<false, false, true>(b, e, s, f);
+  else
+    loop.run<false, false>(b, e, s, f);
+}
+
+void LinearBatch::end_update(const UpdateContext&, BatchEnergy& energy) {
+  if (!pass_.track_energy)
+    return;
+  double strain = 0.0, friction = 0.0;
+  for (std::size_t k = 0; k + 1 < block_sums_.size(); k += 2) {
+    strain += block_sums_[k];
+    friction += block_sums_[k + 1];
+  }
+  energy.strain = strain;
+  energy.friction = friction;
 }
 
 void LinearBatch::stiffness(const ParticleStore& p, StiffnessSpan out) const {

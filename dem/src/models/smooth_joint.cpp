@@ -112,48 +112,64 @@ void SmoothJointModel::reserve(std::size_t n) {
 
 void SmoothJointBatch::update(const ParticleStore& p, double dt, const UpdateContext& ctx,
                               ForceSpan out, BatchEnergy& energy) {
+  const std::size_t n_blocks = begin_update(p, dt, ctx, out);
+  for_each_block(n_blocks, ctx.n_threads, ctx.split, [&](std::size_t blk) { update_block(blk); });
+  end_update(ctx, energy);
+}
+
+// Fixed blocks with their own break lists and energy sums, combined in block order (the same for
+// any thread count), on a measured split, as in FlatJointBatch (a disc's ~1,000 joints were one
+// block of 1024, so one thread ran them while the other waited).
+constexpr std::size_t smooth_joint_block = 256;
+
+std::size_t SmoothJointBatch::begin_update(const ParticleStore& p, double dt,
+                                           const UpdateContext& ctx, ForceSpan out) {
   const std::size_t n = pairs.size();
-  // Fixed blocks with their own break lists and energy sums, combined in block order (the same
-  // for any thread count), on the batch's measured split, as in FlatJointBatch::update (a disc's
-  // ~1,000 joints were one block of 1024, so one thread ran them while the other waited).
-  constexpr std::size_t block = 256;
-  const std::size_t n_blocks = (n + block - 1) / block;
+  const std::size_t n_blocks = (n + smooth_joint_block - 1) / smooth_joint_block;
   if (block_breaks_.size() < n_blocks) {
     block_breaks_.resize(n_blocks);
   }
   block_sums_.assign(2 * n_blocks, 0.0);
   block_erase_.assign(n_blocks, 0);
+  pass_ = BlockedPass{&p, dt, out.data, n, ctx.track_energy, ctx.energy_snapshot};
+  return n_blocks;
+}
+
+void SmoothJointBatch::update_block(std::size_t blk) {
+  const ParticleStore& p = *pass_.particles;
   const std::uint32_t* i1 = pairs.i1.data();
   const std::uint32_t* i2 = pairs.i2.data();
   std::uint8_t* erase = pairs.erase_flag.data();
-  const double erase_ratio = erase_gap_ratio;
-  const bool energy_on = ctx.track_energy, snapshot = ctx.energy_snapshot;
-  for_each_block(n_blocks, ctx.n_threads, ctx.split, [&](std::size_t blk) {
-    std::vector<BondBreak>& br = block_breaks_[blk];
-    br.clear();
-    double strain = 0.0, dissipated = 0.0;
-    const std::size_t end = std::min(n, (blk + 1) * block);
-    for (std::size_t c = blk * block; c < end; ++c) {
-      const PairKinematics k = pair_kinematics(p, i1[c], i2[c]);
-      // The strain energy only on the steps that evaluate the state energies (two divisions per
-      // joint, as FlatJointBatch::update).
-      const ContactForce f = !energy_on ? model.update<false>(c, k, dt, br, strain, dissipated)
-                             : snapshot
-                                 ? model.update<true, true>(c, k, dt, br, strain, dissipated)
-                                 : model.update<true, false>(c, k, dt, br, strain, dissipated);
-      out.store(c, f.fx, f.fy, f.m1, f.m2);
-      if (erase_ratio >= 0.0 && !model.is_bonded(c) && model.closure(c) <= 0.0) {
-        const double dx = k.x2 - k.x1, dy = k.y2 - k.y1;
-        const double reach = k.r1 + k.r2 + std::max(erase_ratio, 0.5) * std::min(k.r1, k.r2);
-        if (dx * dx + dy * dy > reach * reach) {
-          erase[c] = 1;
-          block_erase_[blk] = 1;
-        }
+  const double dt = pass_.dt, erase_ratio = erase_gap_ratio;
+  const ForceSpan out{pass_.out, pass_.n};
+  std::vector<BondBreak>& br = block_breaks_[blk];
+  br.clear();
+  double strain = 0.0, dissipated = 0.0;
+  const std::size_t end = std::min(pass_.n, (blk + 1) * smooth_joint_block);
+  for (std::size_t c = blk * smooth_joint_block; c < end; ++c) {
+    const PairKinematics k = pair_kinematics(p, i1[c], i2[c]);
+    // The strain energy only on the steps that evaluate the state energies (two divisions per
+    // joint, as FlatJointBatch::update).
+    const ContactForce f =
+        !pass_.track_energy     ? model.update<false>(c, k, dt, br, strain, dissipated)
+        : pass_.energy_snapshot ? model.update<true, true>(c, k, dt, br, strain, dissipated)
+                                : model.update<true, false>(c, k, dt, br, strain, dissipated);
+    out.store(c, f.fx, f.fy, f.m1, f.m2);
+    if (erase_ratio >= 0.0 && !model.is_bonded(c) && model.closure(c) <= 0.0) {
+      const double dx = k.x2 - k.x1, dy = k.y2 - k.y1;
+      const double reach = k.r1 + k.r2 + std::max(erase_ratio, 0.5) * std::min(k.r1, k.r2);
+      if (dx * dx + dy * dy > reach * reach) {
+        erase[c] = 1;
+        block_erase_[blk] = 1;
       }
     }
-    block_sums_[2 * blk] = strain;
-    block_sums_[2 * blk + 1] = dissipated;
-  });
+  }
+  block_sums_[2 * blk] = strain;
+  block_sums_[2 * blk + 1] = dissipated;
+}
+
+void SmoothJointBatch::end_update(const UpdateContext& ctx, BatchEnergy& energy) {
+  const std::size_t n_blocks = (pass_.n + smooth_joint_block - 1) / smooth_joint_block;
   combine_block_results(n_blocks, block_sums_, block_erase_, block_breaks_, energy, pairs,
                         last_breaks_, crack_log, ctx);
 }

@@ -317,4 +317,31 @@ concept ContactBatch = requires(B b, const B cb, const ParticleStore& p, double 
   b.keep_only(keep);
 };
 
+/// The inputs of one update that a BlockedBatch keeps from begin_update to end_update.
+struct BlockedPass {
+  const ParticleStore* particles = nullptr;
+  double dt = 0.0;
+  double* out = nullptr; ///< ForceSpan::data: 4 doubles per contact
+  std::size_t n = 0;     ///< contacts
+  bool track_energy = false, energy_snapshot = false;
+};
+
+/// A batch whose update also runs in three phases, so that the simulation can run the blocks of
+/// every batch in one parallel loop (Simulation::update_contacts_): one fork and barrier per step
+/// for all batches, on one measured split, instead of one per batch (a fork and join cost 2.8 us
+/// with the host's 400 ns cross-core round trip, and the batches' imbalances add up).
+///  - `std::size_t begin_update(const ParticleStore&, double dt, const UpdateContext&, ForceSpan)`
+///    (one thread) keeps the inputs and returns the number of blocks;
+///  - `void update_block(std::size_t block)` computes one block (any thread, blocks concurrently);
+///  - `void end_update(const UpdateContext&, BatchEnergy&)` (one thread) combines the blocks in
+///    block order.
+/// update() must be begin_update, update_block for every block, end_update: the same results.
+template <class B>
+concept BlockedBatch = requires(B b, const ParticleStore& p, double dt, const UpdateContext& ctx,
+                                ForceSpan f, BatchEnergy& e, std::size_t k) {
+  { b.begin_update(p, dt, ctx, f) } -> std::convertible_to<std::size_t>;
+  b.update_block(k);
+  b.end_update(ctx, e);
+};
+
 } // namespace stratum::dem

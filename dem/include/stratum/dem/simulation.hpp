@@ -274,7 +274,9 @@ protected:
   BatchEnergy pending_energy_;  ///< the batches' energies until the wall contacts are added
   double pending_dt_ = 0.0;     ///< their increments' dt
   ThreadSplit integrate_split_; ///< block balance of the particle pass (scheduling only)
-  std::vector<ThreadSplit> batch_split_; ///< block balance of each batch's update
+  /// Block balance of each batch's update; with BlockedBatch batches the first is that of their
+  /// joint loop.
+  std::vector<ThreadSplit> batch_split_;
 
   // neighbour search state
   std::vector<double> x_ref_, y_ref_, r_ref_;
@@ -311,6 +313,8 @@ protected:
   double step_friction_ = 0.0;
   bool energy_snapshot_ = true; ///< this step evaluates the state energies (step(bool))
 };
+
+static_assert(BlockedBatch<LinearBatch>); // every Simulation's first batch joins the joint loop
 
 template <ContactBatch... Extra> class Simulation : public SimulationCore {
 public:
@@ -485,15 +489,41 @@ private:
     UpdateContext ctx = context_();
     BatchEnergy total;
     batch_split_.resize(n_batches);
-    for_each_batch_([&](auto I, auto& b) {
-      const std::size_t off = offsets_[decltype(I)::value];
-      ForceSpan out{cf_.data() + 4 * off, b.pairs.size()};
-      BatchEnergy e;
-      ctx.split = &batch_split_[decltype(I)::value];
-      b.update(particles_, dt_inc, ctx, out, e);
-      total.strain += e.strain;
-      total.friction += e.friction;
-    });
+    if constexpr ((BlockedBatch<Extra> && ...)) {
+      // Every batch's blocks in one parallel loop on one measured split (BlockedBatch): one
+      // fork and barrier per step for all batches. The blocks, and the combination of each
+      // batch's blocks in block order and batch order, are those of the batches' own update():
+      // the same forces, breaks, crack log order and energies.
+      std::array<std::size_t, n_batches> n_blocks{};
+      for_each_batch_([&](auto I, auto& b) {
+        constexpr std::size_t i = decltype(I)::value;
+        ForceSpan out{cf_.data() + 4 * offsets_[i], b.pairs.size()};
+        n_blocks[i] = b.begin_update(particles_, dt_inc, ctx, out);
+      });
+      for_each_block_of_groups(n_blocks, ctx.n_threads, &batch_split_[0],
+                               [&](std::size_t g, std::size_t k) {
+                                 for_each_batch_([&](auto I, auto& b) {
+                                   if (decltype(I)::value == g)
+                                     b.update_block(k);
+                                 });
+                               });
+      for_each_batch_([&](auto, auto& b) {
+        BatchEnergy e;
+        b.end_update(ctx, e);
+        total.strain += e.strain;
+        total.friction += e.friction;
+      });
+    } else {
+      for_each_batch_([&](auto I, auto& b) {
+        const std::size_t off = offsets_[decltype(I)::value];
+        ForceSpan out{cf_.data() + 4 * off, b.pairs.size()};
+        BatchEnergy e;
+        ctx.split = &batch_split_[decltype(I)::value];
+        b.update(particles_, dt_inc, ctx, out, e);
+        total.strain += e.strain;
+        total.friction += e.friction;
+      });
+    }
     if (with_walls) {
       compute_wall_forces_(ctx, total, dt_inc);
       finish_contact_energy_(total, ctx.energy_snapshot);

@@ -9,7 +9,9 @@
 // keeps contiguous ranges (each thread keeps its blocks' data in its own cache, which a dynamic
 // schedule loses: 35 % slower, measured) and moves the boundaries towards equal measured time.
 #include <chrono>
+#include <cmath>
 #include <cstddef>
+#include <span>
 #include <utility>
 #include <vector>
 
@@ -78,6 +80,54 @@ void for_each_block(std::size_t n_blocks, int n_threads, ThreadSplit* split, F&&
   }
   if (split)
     split->update();
+}
+
+/// Runs f(group, block) for every block of several groups (group g has n_blocks[g] blocks) in one
+/// parallel loop: each thread takes the same contiguous fraction of every group, the fraction
+/// chosen by `split` over the groups' total block count, and is timed for the whole. For groups
+/// that list the same particles in the same order (a simulation's contact batches, each in the
+/// particles' storage order), each thread then works on the same particles in every group, as
+/// with one for_each_block per group on equal shares. (Running the groups' blocks one after the
+/// other as one range was measured slower: a thread got one batch's contacts of every particle.)
+template <class F>
+void for_each_block_of_groups(std::span<const std::size_t> n_blocks, int n_threads,
+                              ThreadSplit* split, F&& f) {
+  std::size_t total = 0;
+  for (std::size_t nb : n_blocks)
+    total += nb;
+  if (n_threads <= 1 || total <= 1) {
+    for (std::size_t g = 0; g < n_blocks.size(); ++g)
+      for (std::size_t b = 0; b < n_blocks[g]; ++b)
+        f(g, b);
+    return;
+  }
+  split->prepare(n_threads);
+#pragma omp parallel num_threads(n_threads)
+  {
+#ifdef _OPENMP
+    const int t = omp_get_thread_num();
+    const int nt = omp_get_num_threads();
+#else
+    const int t = 0, nt = 1;
+#endif
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto [first, last] = split->range(t, nt, total);
+    const double f0 = double(first) / double(total), f1 = double(last) / double(total);
+    std::size_t done = 0;
+    for (std::size_t g = 0; g < n_blocks.size(); ++g) {
+      const auto at = [&](double fraction) {
+        return std::min(n_blocks[g], std::size_t(std::llround(fraction * double(n_blocks[g]))));
+      };
+      const std::size_t b0 = t == 0 ? 0 : at(f0), b1 = t + 1 == nt ? n_blocks[g] : at(f1);
+      for (std::size_t b = b0; b < b1; ++b)
+        f(g, b);
+      done += b1 > b0 ? b1 - b0 : 0;
+    }
+    if (nt == n_threads)
+      split->record(t, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+                    done);
+  }
+  split->update();
 }
 
 } // namespace stratum::dem

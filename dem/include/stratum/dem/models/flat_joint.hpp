@@ -363,6 +363,11 @@ struct FlatJointBatch {
 
   void update(const ParticleStore& p, double dt, const UpdateContext& ctx, ForceSpan out,
               BatchEnergy& energy);
+  /// The phases of update() (BlockedBatch, contact_store.hpp).
+  std::size_t begin_update(const ParticleStore& p, double dt, const UpdateContext& ctx,
+                           ForceSpan out);
+  void update_block(std::size_t block);
+  void end_update(const UpdateContext& ctx, BatchEnergy& energy);
   void stiffness(const ParticleStore& p, StiffnessSpan out) const;
   void add_contact(const NewPair& np, const ParticleStore& p);
   void keep_only(std::span<const std::uint32_t> keep);
@@ -373,6 +378,7 @@ struct FlatJointBatch {
   void load_state(const std::string& prefix, const StateArchive& archive, std::size_t n_particles);
 
 private:
+  BlockedPass pass_;
   std::vector<std::vector<BondBreak>> block_breaks_;
   std::vector<double> block_sums_;
   std::vector<std::uint8_t> block_erase_;

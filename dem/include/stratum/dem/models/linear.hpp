@@ -101,6 +101,11 @@ struct LinearBatch {
 
   void update(const ParticleStore& p, double dt, const UpdateContext& ctx, ForceSpan out,
               BatchEnergy& energy);
+  /// The phases of update() (BlockedBatch, contact_store.hpp).
+  std::size_t begin_update(const ParticleStore& p, double dt, const UpdateContext& ctx,
+                           ForceSpan out);
+  void update_block(std::size_t block);
+  void end_update(const UpdateContext& ctx, BatchEnergy& energy);
   void stiffness(const ParticleStore& p, StiffnessSpan out) const;
   void add_contact(const NewPair& np, const ParticleStore& p);
   void keep_only(std::span<const std::uint32_t> keep);
@@ -109,6 +114,10 @@ struct LinearBatch {
   /// Pairs and shear forces under `prefix` (checkpoints, simulation_state.hpp).
   void save_state(const std::string& prefix, StateArchive& archive) const;
   void load_state(const std::string& prefix, const StateArchive& archive, std::size_t n_particles);
+
+private:
+  BlockedPass pass_;
+  std::vector<double> block_sums_; ///< per block: strain, friction (with energy tracking)
 };
 
 } // namespace stratum::dem
