@@ -7,7 +7,10 @@
 // ContactForce. Then name it in the simulation type:
 //     using RockSimulation = Simulation<FlatJointBatch, SmoothJointBatch>;
 // The batch list is a compile-time std::tuple (LinearBatch is always batch 0), so there is no
-// virtual call per contact and no central dispatch to edit. Contacts enter a batch
+// virtual call per contact and no central dispatch to edit. A batch that also offers the phases
+// of BlockedBatch (begin_update / update_block / end_update) has its blocks run in one parallel
+// loop with the other batches' when every batch of the list offers them (the built-in ones do);
+// otherwise each batch's update() runs its own loop. Contacts enter a batch
 //   - by installation: sim.install_contact<FlatJointBatch>(id_a, id_b) (after packing; moves the
 //     pair out of whatever batch held it), then set its state through the returned slot;
 //   - from the neighbour search: a pair that first comes within the Verlet skin goes to the linear
@@ -20,8 +23,9 @@
 // One step (step()):
 //   pre-step hooks -> neighbour rebuild if any particle moved or grew more than skin/2 (then maybe
 //   re-sort particles in Morton order of their cells) -> timestep update (every timestep_interval
-//   steps and after every rebuild, from every batch's stiffness()) -> every batch's update() into
-//   per-contact force arrays, wall contacts -> per-particle gather in a fixed order (CSR) ->
+//   steps and after every rebuild, from every batch's stiffness()) -> every batch's update() (or
+//   blocks, one loop for all) into per-contact force arrays, wall contacts -> per-particle gather
+//   in a fixed order (CSR) ->
 //   erasures -> leapfrog with local damping -> walls move -> post-step hooks.
 // Results are bitwise identical for any OpenMP thread count: per-contact work is independent, the
 // gather sums each particle's contacts in a fixed order, and every reduction uses block_sum.
