@@ -333,8 +333,8 @@ def main():
       "before session 11); its step is about half bonded flat joints (in two-lane passes), a "
       "quarter the particle pass (integration, damping, gather), the rest the unbonded flat joints that are "
       "partly closed or slipping (scalar), the smooth joints and the Verlet pairs. The loop's monitoring "
-      "(moving averages, stress, samples) is below 1 %. The genesis (7-11 s) is ~43,500 steps, most of them "
-      "the relaxations before each sigma_0 measurement.")
+      "(moving averages, stress, samples) is below 1 %. The genesis (4.7-6.7 s since session 14; 7-11 s "
+      "before) is ~43,500 steps, most of them the relaxations before each sigma_0 measurement.")
     w("- What the speed-up work did (sessions 6-10; each step byte-identical in forces, cracks and load curves; "
       "`tests/dem/test_flat_joint.cpp` checks the lane passes against `update()` bit for bit). One 50 mm disc, "
       "seed 1, beta = 90 deg: 87 s (session 6: 67.2 s loading + 19.8 s genesis, one thread) -> 61.1 s (one "
@@ -363,7 +363,14 @@ def main():
       "particles). This also changes the trajectories at round-off (the gather follows the contact "
       "order): the 50 mm seed-1 disc gives 6.233 against 6.150 MPa, and the seed means of sections 1-4 "
       "moved within their scatter. One disc, back to back in the slow state (round trip 386-423 ns): "
-      "24.0 and 24.2 s against 35.7 and 36.3 s (loading 14.5 against 25.7 s).")
+      "24.0 and 24.2 s against 35.7 and 36.3 s (loading 14.5 against 25.7 s). Session 14, bit for bit "
+      "the same packings, load curves and cracks: the genesis's linear contacts take a frictionless pass "
+      "(no shear update when mu = 0), its density-scaled masses and FIRE's velocity mixing run on both "
+      "threads, the platen loop books the energy path integrals only on its sample steps, and all "
+      "contact batches of a step run in one parallel loop. Back to back against session 13's build in "
+      "the slow state (round trip 310-380 ns): one cold disc 20.7 and 20.9 s against 22.8 and 23.7 s "
+      "(genesis 6.6 against 8.2-8.9 s, loading 13.6 against 14.1-14.2 s); on the packing cache 13.6-14.1 "
+      "s against 14.2-14.5 s.")
     w("- Host dependence: until session 11 two threads gained 1.5x on this VM when its cross-core round trip "
       "was below ~170 ns and nothing when it was 300-400 ns (docs/benchmarks.md, sessions 7-11; `stratum bench "
       "cores` measures it, and validate.sh logs it before each run). Most of that was the scattered contact "
@@ -374,7 +381,10 @@ def main():
       "section 5 (genesis + loading) meets the 20 s target only when the host is in its fast state (19.8 s at "
       "a 100 ns round trip in this run); in the slow state it takes 23.2-23.4 s (390 ns, docs/benchmarks.md "
       "session 13). `--packing-cache` (docs/output.md) takes the genesis out of every run after the first "
-      "with the same specimen: 14.7-15.0 s in either state, with the same sigma_t bit for bit.")
+      "with the same specimen: 14.7-15.0 s in either state, with the same sigma_t bit for bit. Session 14 "
+      "(the speed-ups above): 17.7 s cold in the fast state (100 ns) and 19.8-21.5 s in the slow state "
+      "(320-390 ns; section 5's run 21.5 s at 382 ns), so the cold disc still misses the target by up to "
+      "1.5 s in the slow state.")
     w("- Section 4's 50 mm pair with four more seeds (session 12, outside this script: the same commands with "
       "`test.seeds=[5,6,7,8]`): sigma_t at v = 7.204 6.955 7.496 6.819 MPa, at v/2 = 7.124 6.759 7.500 "
       "6.671 MPa, per disc -1.1 -2.8 +0.0 -2.2 %, seed mean -1.5 %. Over seeds 1-8 the mean changes by "
@@ -390,7 +400,14 @@ def main():
       "coordination 3.69 against 3.73), as the comment in genesis.cpp predicts (a packing measured before it "
       "settles reads high). (4) Two fixed DEM threads whatever the host does: with the other core busy the "
       "threads spin at every barrier (a 50 mm genesis took 124 s against 20 s on one thread); the governor "
-      "replaced them.")
+      "replaced them. (5) Session 14, genesis: a coarse first sigma_0 installation (within 50 %, the floater "
+      "round re-installing at 10 %) cut the steps of 50 mm discs, seeds 1-6, from 31,400-85,500 (mean 48,800) "
+      "to 31,400-45,550 (mean 38,100) at the same quality (coordination 3.725 against 3.728, floaters 4.4 %), "
+      "but it changes every packing, and on the new packing of one stability test (8 mm disc at 0.01 m/s) a "
+      "burst of cracks before the peak took the platen imbalance to 7.9 %; it needs the full re-validation "
+      "and was not adopted. Skipping the final sigma_0 check as well (21,400-35,400 steps) gave a worse "
+      "packing (coordination 3.71, floaters 4.6 %). Block sums of FIRE's three sums on both threads saved 4 % "
+      "of a genesis step (not bitwise: not kept alone).")
     w("- Not run by this script: Table 3 cases 1, 4, 5 (case files `cases/brazilian/table3_case*.toml`) and the full "
       "convergence study (`cases/brazilian/convergence_basic.toml`).\n")
     w("## 6. Tunnel excavation (issue 6)\n")

@@ -25,8 +25,8 @@
 //   re-sort particles in Morton order of their cells) -> timestep update (every timestep_interval
 //   steps and after every rebuild, from every batch's stiffness()) -> every batch's update() (or
 //   blocks, one loop for all) into per-contact force arrays, wall contacts -> per-particle gather
-//   in a fixed order (CSR) ->
-//   erasures -> leapfrog with local damping -> walls move -> post-step hooks.
+//   in a fixed order (CSR) -> erasures -> leapfrog with local damping -> walls move -> post-step
+//   hooks.
 // Results are bitwise identical for any OpenMP thread count: per-contact work is independent, the
 // gather sums each particle's contacts in a fixed order, and every reduction uses block_sum.
 #include "stratum/dem/contact_store.hpp"

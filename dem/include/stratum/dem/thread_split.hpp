@@ -89,6 +89,7 @@ void for_each_block(std::size_t n_blocks, int n_threads, ThreadSplit* split, F&&
 /// particles' storage order), each thread then works on the same particles in every group, as
 /// with one for_each_block per group on equal shares. (Running the groups' blocks one after the
 /// other as one range was measured slower: a thread got one batch's contacts of every particle.)
+/// `split` must not be null.
 template <class F>
 void for_each_block_of_groups(std::span<const std::size_t> n_blocks, int n_threads,
                               ThreadSplit* split, F&& f) {
