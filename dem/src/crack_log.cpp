@@ -59,11 +59,17 @@ void record_breaks(CrackLog& log, const std::vector<BondBreak>& breaks, const Co
   }
 }
 
-void combine_block_results(std::size_t n_blocks, const std::vector<double>& sums,
-                           const std::vector<std::uint8_t>& erase,
-                           const std::vector<std::vector<BondBreak>>& breaks, BatchEnergy& energy,
-                           ContactPairs& pairs, std::vector<BondBreak>& all_breaks, CrackLog* log,
-                           const UpdateContext& ctx) {
+void BondBlockResults::prepare(std::size_t n) {
+  n_blocks = n;
+  if (breaks.size() < n)
+    breaks.resize(n);
+  sums.assign(2 * n, 0.0);
+  erase.assign(n, 0);
+}
+
+void BondBlockResults::combine(BatchEnergy& energy, ContactPairs& pairs,
+                               std::vector<BondBreak>& all_breaks, CrackLog* log,
+                               const UpdateContext& ctx) const {
   energy.strain = 0.0;
   energy.friction = 0.0;
   all_breaks.clear();

@@ -384,9 +384,7 @@ template bool FlatJointModel::update_contacts<true, true>(
 
 void FlatJointBatch::update(const ParticleStore& p, double dt, const UpdateContext& ctx,
                             ForceSpan out, BatchEnergy& energy) {
-  const std::size_t n_blocks = begin_update(p, dt, ctx, out);
-  for_each_block(n_blocks, ctx.n_threads, ctx.split, [&](std::size_t blk) { update_block(blk); });
-  end_update(ctx, energy);
+  run_blocked_update(*this, p, dt, ctx, out, energy);
 }
 
 // Fixed blocks (independent of the thread count) with their own break lists and energy sums,
@@ -401,11 +399,7 @@ std::size_t FlatJointBatch::begin_update(const ParticleStore& p, double dt,
                                          const UpdateContext& ctx, ForceSpan out) {
   const std::size_t n = pairs.size();
   const std::size_t n_blocks = (n + flat_joint_block - 1) / flat_joint_block;
-  if (block_breaks_.size() < n_blocks) {
-    block_breaks_.resize(n_blocks);
-  }
-  block_sums_.assign(2 * n_blocks, 0.0);
-  block_erase_.assign(n_blocks, 0);
+  blocks_.prepare(n_blocks);
   pass_ = BlockedPass{&p, dt, out.data, n, ctx.track_energy, ctx.energy_snapshot};
   return n_blocks;
 }
@@ -416,7 +410,7 @@ void FlatJointBatch::update_block(std::size_t blk) {
   const std::uint32_t* i2 = pairs.i2.data();
   std::uint8_t* erase = pairs.erase_flag.data();
   const double dt = pass_.dt, erase_ratio = erase_gap_ratio;
-  std::vector<BondBreak>& br = block_breaks_[blk];
+  std::vector<BondBreak>& br = blocks_.breaks[blk];
   br.clear();
   double strain = 0.0, dissipated = 0.0;
   const std::size_t begin = blk * flat_joint_block;
@@ -431,15 +425,13 @@ void FlatJointBatch::update_block(std::size_t blk) {
           : model.update_contacts<true, false>(begin, end, p, i1, i2, dt, erase_ratio, erase,
                                                pass_.out, br, strain, dissipated);
   if (erased)
-    block_erase_[blk] = 1;
-  block_sums_[2 * blk] = strain;
-  block_sums_[2 * blk + 1] = dissipated;
+    blocks_.erase[blk] = 1;
+  blocks_.sums[2 * blk] = strain;
+  blocks_.sums[2 * blk + 1] = dissipated;
 }
 
 void FlatJointBatch::end_update(const UpdateContext& ctx, BatchEnergy& energy) {
-  const std::size_t n_blocks = (pass_.n + flat_joint_block - 1) / flat_joint_block;
-  combine_block_results(n_blocks, block_sums_, block_erase_, block_breaks_, energy, pairs,
-                        last_breaks_, crack_log, ctx);
+  blocks_.combine(energy, pairs, last_breaks_, crack_log, ctx);
 }
 
 void FlatJointBatch::stiffness(const ParticleStore&, StiffnessSpan out) const {

@@ -153,9 +153,7 @@ struct LinearLoop {
 
 void LinearBatch::update(const ParticleStore& p, double dt, const UpdateContext& ctx, ForceSpan out,
                          BatchEnergy& energy) {
-  const std::size_t n_blocks = begin_update(p, dt, ctx, out);
-  for_each_block(n_blocks, ctx.n_threads, ctx.split, [&](std::size_t blk) { update_block(blk); });
-  end_update(ctx, energy);
+  run_blocked_update(*this, p, dt, ctx, out, energy);
 }
 
 // Fixed blocks; with energy tracking their partial sums are added in block order, as block_sum

@@ -112,9 +112,7 @@ void SmoothJointModel::reserve(std::size_t n) {
 
 void SmoothJointBatch::update(const ParticleStore& p, double dt, const UpdateContext& ctx,
                               ForceSpan out, BatchEnergy& energy) {
-  const std::size_t n_blocks = begin_update(p, dt, ctx, out);
-  for_each_block(n_blocks, ctx.n_threads, ctx.split, [&](std::size_t blk) { update_block(blk); });
-  end_update(ctx, energy);
+  run_blocked_update(*this, p, dt, ctx, out, energy);
 }
 
 // Fixed blocks with their own break lists and energy sums, combined in block order (the same for
@@ -126,11 +124,7 @@ std::size_t SmoothJointBatch::begin_update(const ParticleStore& p, double dt,
                                            const UpdateContext& ctx, ForceSpan out) {
   const std::size_t n = pairs.size();
   const std::size_t n_blocks = (n + smooth_joint_block - 1) / smooth_joint_block;
-  if (block_breaks_.size() < n_blocks) {
-    block_breaks_.resize(n_blocks);
-  }
-  block_sums_.assign(2 * n_blocks, 0.0);
-  block_erase_.assign(n_blocks, 0);
+  blocks_.prepare(n_blocks);
   pass_ = BlockedPass{&p, dt, out.data, n, ctx.track_energy, ctx.energy_snapshot};
   return n_blocks;
 }
@@ -142,7 +136,7 @@ void SmoothJointBatch::update_block(std::size_t blk) {
   std::uint8_t* erase = pairs.erase_flag.data();
   const double dt = pass_.dt, erase_ratio = erase_gap_ratio;
   const ForceSpan out{pass_.out, pass_.n};
-  std::vector<BondBreak>& br = block_breaks_[blk];
+  std::vector<BondBreak>& br = blocks_.breaks[blk];
   br.clear();
   double strain = 0.0, dissipated = 0.0;
   const std::size_t end = std::min(pass_.n, (blk + 1) * smooth_joint_block);
@@ -160,18 +154,16 @@ void SmoothJointBatch::update_block(std::size_t blk) {
       const double reach = k.r1 + k.r2 + std::max(erase_ratio, 0.5) * std::min(k.r1, k.r2);
       if (dx * dx + dy * dy > reach * reach) {
         erase[c] = 1;
-        block_erase_[blk] = 1;
+        blocks_.erase[blk] = 1;
       }
     }
   }
-  block_sums_[2 * blk] = strain;
-  block_sums_[2 * blk + 1] = dissipated;
+  blocks_.sums[2 * blk] = strain;
+  blocks_.sums[2 * blk + 1] = dissipated;
 }
 
 void SmoothJointBatch::end_update(const UpdateContext& ctx, BatchEnergy& energy) {
-  const std::size_t n_blocks = (pass_.n + smooth_joint_block - 1) / smooth_joint_block;
-  combine_block_results(n_blocks, block_sums_, block_erase_, block_breaks_, energy, pairs,
-                        last_breaks_, crack_log, ctx);
+  blocks_.combine(energy, pairs, last_breaks_, crack_log, ctx);
 }
 
 void SmoothJointBatch::stiffness(const ParticleStore&, StiffnessSpan out) const {

@@ -344,4 +344,14 @@ concept BlockedBatch = requires(B b, const ParticleStore& p, double dt, const Up
   b.end_update(ctx, e);
 };
 
+/// A BlockedBatch's update() on its own: begin_update, its blocks on ctx.n_threads threads by
+/// ctx.split, end_update.
+template <class B>
+void run_blocked_update(B& batch, const ParticleStore& p, double dt, const UpdateContext& ctx,
+                        ForceSpan out, BatchEnergy& energy) {
+  const std::size_t n_blocks = batch.begin_update(p, dt, ctx, out);
+  for_each_block(n_blocks, ctx.n_threads, ctx.split, [&](std::size_t b) { batch.update_block(b); });
+  batch.end_update(ctx, energy);
+}
+
 } // namespace stratum::dem

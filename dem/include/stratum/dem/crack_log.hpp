@@ -85,14 +85,22 @@ private:
 void record_breaks(CrackLog& log, const std::vector<BondBreak>& breaks, const ContactPairs& pairs,
                    const UpdateContext& ctx);
 
-/// The end of a bonded batch's blocked update (flat and smooth joints): adds the per-block results
-/// in block order, so that totals and break order do not depend on the thread count. `sums` holds
-/// (strain, dissipated) per block; sets energy, pairs.any_erase and `all_breaks`, and records the
-/// breaks in `log` when it is not null.
-void combine_block_results(std::size_t n_blocks, const std::vector<double>& sums,
-                           const std::vector<std::uint8_t>& erase,
-                           const std::vector<std::vector<BondBreak>>& breaks, BatchEnergy& energy,
-                           ContactPairs& pairs, std::vector<BondBreak>& all_breaks, CrackLog* log,
-                           const UpdateContext& ctx);
+/// The per-block results of a bonded batch's blocked update (flat and smooth joints): each block's
+/// breaks, (strain, dissipated) sums and erase flag, added in block order by combine(), so that
+/// totals and break order do not depend on the thread count.
+struct BondBlockResults {
+  std::vector<std::vector<BondBreak>> breaks; ///< per block (cleared by the block's update)
+  std::vector<double> sums;                   ///< (strain, dissipated) per block
+  std::vector<std::uint8_t> erase;            ///< per block: a contact was flagged for erasure
+  std::size_t n_blocks = 0;
+
+  /// Before the blocks (one thread): n_blocks zero sums and flags; the break lists keep their
+  /// capacity.
+  void prepare(std::size_t n);
+  /// After the blocks (one thread): sets energy, pairs.any_erase and all_breaks, and records the
+  /// breaks in `log` when it is not null.
+  void combine(BatchEnergy& energy, ContactPairs& pairs, std::vector<BondBreak>& all_breaks,
+               CrackLog* log, const UpdateContext& ctx) const;
+};
 
 } // namespace stratum::dem

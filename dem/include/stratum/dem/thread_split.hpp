@@ -49,6 +49,15 @@ private:
   int calls_ = 0;
 };
 
+/// The calling OpenMP thread's number and its team's size (0 and 1 without OpenMP).
+inline std::pair<int, int> thread_in_team() {
+#ifdef _OPENMP
+  return {omp_get_thread_num(), omp_get_num_threads()};
+#else
+  return {0, 1};
+#endif
+}
+
 /// Runs f(block) for every block of [0, n_blocks) on n_threads OpenMP threads, each on a
 /// contiguous range chosen by `split` (nullptr: an even split), and times the threads for it.
 template <class F>
@@ -64,12 +73,7 @@ void for_each_block(std::size_t n_blocks, int n_threads, ThreadSplit* split, F&&
     split->prepare(n_threads);
 #pragma omp parallel num_threads(n_threads)
   {
-#ifdef _OPENMP
-    const int t = omp_get_thread_num();
-    const int nt = omp_get_num_threads();
-#else
-    const int t = 0, nt = 1;
-#endif
+    const auto [t, nt] = thread_in_team();
     const auto t0 = std::chrono::steady_clock::now();
     const auto [first, last] = s.range(t, nt, n_blocks);
     for (std::size_t b = first; b < last; ++b)
@@ -105,12 +109,7 @@ void for_each_block_of_groups(std::span<const std::size_t> n_blocks, int n_threa
   split->prepare(n_threads);
 #pragma omp parallel num_threads(n_threads)
   {
-#ifdef _OPENMP
-    const int t = omp_get_thread_num();
-    const int nt = omp_get_num_threads();
-#else
-    const int t = 0, nt = 1;
-#endif
+    const auto [t, nt] = thread_in_team();
     const auto t0 = std::chrono::steady_clock::now();
     const auto [first, last] = split->range(t, nt, total);
     const double f0 = double(first) / double(total), f1 = double(last) / double(total);

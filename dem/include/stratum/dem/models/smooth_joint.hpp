@@ -248,9 +248,7 @@ struct SmoothJointBatch {
 
 private:
   BlockedPass pass_;
-  std::vector<std::vector<BondBreak>> block_breaks_;
-  std::vector<double> block_sums_;
-  std::vector<std::uint8_t> block_erase_;
+  BondBlockResults blocks_;
   std::vector<BondBreak> last_breaks_;
 };
 
