@@ -193,7 +193,7 @@ constexpr int fire_n_min = 5;
 // a 50 mm disc spends 5 % of its genesis here.
 void fire_mix_velocities(ParticleStore& p, double alpha, double c, int n_threads) {
   const std::size_t n = p.size();
-  if (n < 4096)
+  if (n < threaded_loop_min_size)
     n_threads = 1;
 #pragma omp parallel for num_threads(n_threads) schedule(static) if (n_threads > 1)
   for (std::size_t i = 0; i < n; ++i) {

@@ -468,7 +468,7 @@ void SimulationCore::update_timestep_() {
   std::vector<double> krot1(total, 0.0), krot2(total, 0.0);
   // Both loops below are per element (the dt minimum is exact in any order), so threads give the
   // serial values bit for bit; a genesis runs this every 50 steps (6 % of its wall time serial).
-  const int n_threads = n >= 4096 ? settings_.n_threads : 1;
+  const int n_threads = n >= threaded_loop_min_size ? settings_.n_threads : 1;
   for (std::size_t b = 0; b < views_.size(); ++b) {
     const ContactPairs* v = views_[b];
 #pragma omp parallel for num_threads(n_threads) schedule(static) if (n_threads > 1)

@@ -200,9 +200,9 @@ TEST_CASE("genesis: same seed gives the identical specimen; another seed another
 
 TEST_CASE("genesis: above the threaded-loop size the packing is the same on 1 and 2 threads") {
   // The FIRE velocity update and the density-scaled masses (update_timestep_) run on threads
-  // from 4,096 particles on; the 8 mm disc above stays below that. A 40 mm disc has 4,653
-  // particles; short relaxations keep it to about a second (the packing's quality is not under
-  // test, so the tolerances are loose).
+  // from threaded_loop_min_size (4,096) particles on; the 8 mm disc above stays below that. A 40 mm
+  // disc has 4,653 particles; short relaxations keep it to about a second (the packing's quality is
+  // not under test, so the tolerances are loose).
   GenesisParameters gp;
   gp.diameter = 40e-3;
   gp.max_relax_steps = 300;
@@ -214,7 +214,7 @@ TEST_CASE("genesis: above the threaded-loop size the packing is the same on 1 an
   const Packing a = pack_specimen(gp);
   gp.n_threads = 2;
   const Packing b = pack_specimen(gp);
-  REQUIRE(a.x.size() > 4096);
+  REQUIRE(a.x.size() >= threaded_loop_min_size);
   REQUIRE(a.x.size() == b.x.size());
   CHECK(a.x == b.x); // bitwise
   CHECK(a.y == b.y);

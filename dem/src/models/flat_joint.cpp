@@ -397,11 +397,9 @@ constexpr std::size_t flat_joint_block = 256;
 
 std::size_t FlatJointBatch::begin_update(const ParticleStore& p, double dt,
                                          const UpdateContext& ctx, ForceSpan out) {
-  const std::size_t n = pairs.size();
-  const std::size_t n_blocks = (n + flat_joint_block - 1) / flat_joint_block;
-  blocks_.prepare(n_blocks);
-  pass_ = BlockedPass{&p, dt, out.data, n, ctx.track_energy, ctx.energy_snapshot};
-  return n_blocks;
+  pass_ = BlockedPass(p, dt, ctx, out);
+  blocks_.prepare(pass_.n_blocks(flat_joint_block));
+  return blocks_.n_blocks;
 }
 
 void FlatJointBatch::update_block(std::size_t blk) {
@@ -413,17 +411,17 @@ void FlatJointBatch::update_block(std::size_t blk) {
   std::vector<BondBreak>& br = blocks_.breaks[blk];
   br.clear();
   double strain = 0.0, dissipated = 0.0;
-  const std::size_t begin = blk * flat_joint_block;
-  const std::size_t end = std::min(pass_.n, (blk + 1) * flat_joint_block);
+  const std::size_t begin = pass_.first(blk, flat_joint_block);
+  const std::size_t end = pass_.last(blk, flat_joint_block);
   const bool erased =
       !pass_.track_energy
           ? model.update_contacts<false, false>(begin, end, p, i1, i2, dt, erase_ratio, erase,
-                                                pass_.out, br, strain, dissipated)
+                                                pass_.out.data, br, strain, dissipated)
       : pass_.energy_snapshot
           ? model.update_contacts<true, true>(begin, end, p, i1, i2, dt, erase_ratio, erase,
-                                              pass_.out, br, strain, dissipated)
+                                              pass_.out.data, br, strain, dissipated)
           : model.update_contacts<true, false>(begin, end, p, i1, i2, dt, erase_ratio, erase,
-                                               pass_.out, br, strain, dissipated);
+                                               pass_.out.data, br, strain, dissipated);
   if (erased)
     blocks_.erase[blk] = 1;
   blocks_.sums[2 * blk] = strain;

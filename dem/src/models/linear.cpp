@@ -162,11 +162,10 @@ constexpr std::size_t linear_block = 256;
 
 std::size_t LinearBatch::begin_update(const ParticleStore& p, double dt, const UpdateContext& ctx,
                                       ForceSpan out) {
-  const std::size_t n = pairs.size();
-  const std::size_t n_blocks = (n + linear_block - 1) / linear_block;
+  pass_ = BlockedPass(p, dt, ctx, out);
+  const std::size_t n_blocks = pass_.n_blocks(linear_block);
   if (ctx.track_energy)
     block_sums_.assign(2 * n_blocks, 0.0);
-  pass_ = BlockedPass{&p, dt, out.data, n, ctx.track_energy, ctx.energy_snapshot};
   return n_blocks;
 }
 
@@ -182,13 +181,13 @@ void LinearBatch::update_block(std::size_t blk) {
                         p.omega.data(),
                         p.radius.data(),
                         shear_force.data(),
-                        pass_.out,
+                        pass_.out.data,
                         two_estar,
                         1.0 / model.stiffness_ratio,
                         model.stiffness_ratio / two_estar,
                         model.friction,
                         pass_.dt};
-  const std::size_t b = blk * linear_block, e = std::min(pass_.n, (blk + 1) * linear_block);
+  const std::size_t b = pass_.first(blk, linear_block), e = pass_.last(blk, linear_block);
   if (pass_.track_energy) {
     double acc[2] = {0.0, 0.0};
     if (pass_.energy_snapshot)

@@ -122,11 +122,9 @@ constexpr std::size_t smooth_joint_block = 256;
 
 std::size_t SmoothJointBatch::begin_update(const ParticleStore& p, double dt,
                                            const UpdateContext& ctx, ForceSpan out) {
-  const std::size_t n = pairs.size();
-  const std::size_t n_blocks = (n + smooth_joint_block - 1) / smooth_joint_block;
-  blocks_.prepare(n_blocks);
-  pass_ = BlockedPass{&p, dt, out.data, n, ctx.track_energy, ctx.energy_snapshot};
-  return n_blocks;
+  pass_ = BlockedPass(p, dt, ctx, out);
+  blocks_.prepare(pass_.n_blocks(smooth_joint_block));
+  return blocks_.n_blocks;
 }
 
 void SmoothJointBatch::update_block(std::size_t blk) {
@@ -135,12 +133,12 @@ void SmoothJointBatch::update_block(std::size_t blk) {
   const std::uint32_t* i2 = pairs.i2.data();
   std::uint8_t* erase = pairs.erase_flag.data();
   const double dt = pass_.dt, erase_ratio = erase_gap_ratio;
-  const ForceSpan out{pass_.out, pass_.n};
+  const ForceSpan out = pass_.out;
   std::vector<BondBreak>& br = blocks_.breaks[blk];
   br.clear();
   double strain = 0.0, dissipated = 0.0;
-  const std::size_t end = std::min(pass_.n, (blk + 1) * smooth_joint_block);
-  for (std::size_t c = blk * smooth_joint_block; c < end; ++c) {
+  const std::size_t end = pass_.last(blk, smooth_joint_block);
+  for (std::size_t c = pass_.first(blk, smooth_joint_block); c < end; ++c) {
     const PairKinematics k = pair_kinematics(p, i1[c], i2[c]);
     // The strain energy only on the steps that evaluate the state energies (two divisions per
     // joint, as FlatJointBatch::update).

@@ -321,9 +321,20 @@ concept ContactBatch = requires(B b, const B cb, const ParticleStore& p, double 
 struct BlockedPass {
   const ParticleStore* particles = nullptr;
   double dt = 0.0;
-  double* out = nullptr; ///< ForceSpan::data: 4 doubles per contact
-  std::size_t n = 0;     ///< contacts
+  ForceSpan out{nullptr, 0}; ///< out.n: the batch's contacts
   bool track_energy = false, energy_snapshot = false;
+
+  BlockedPass() = default;
+  BlockedPass(const ParticleStore& p, double step_dt, const UpdateContext& ctx, ForceSpan forces)
+      : particles(&p), dt(step_dt), out(forces), track_energy(ctx.track_energy),
+        energy_snapshot(ctx.energy_snapshot) {}
+  /// Blocks of `block` contacts that cover the batch.
+  std::size_t n_blocks(std::size_t block) const { return (out.n + block - 1) / block; }
+  /// The contacts [first, last) of block b.
+  std::size_t first(std::size_t b, std::size_t block) const { return b * block; }
+  std::size_t last(std::size_t b, std::size_t block) const {
+    return std::min(out.n, (b + 1) * block);
+  }
 };
 
 /// A batch whose update also runs in three phases, so that the simulation can run the blocks of

@@ -49,6 +49,11 @@ private:
   int calls_ = 0;
 };
 
+/// Below this many elements a per-element side loop of a step (the density-scaled masses, FIRE's
+/// velocity mixing) stays on one thread: it then takes a few microseconds, about what starting the
+/// second thread costs (an empty two-thread region: 2.8 us with a 400 ns cross-core round trip).
+constexpr std::size_t threaded_loop_min_size = 4096;
+
 /// The calling OpenMP thread's number and its team's size (0 and 1 without OpenMP).
 inline std::pair<int, int> thread_in_team() {
 #ifdef _OPENMP
