@@ -199,9 +199,7 @@ std::optional<DiscResult> run_disc(const BrazilianInputs& in, const dem::Packing
   d.wall_s = pr.wall_s;
   d.genesis_wall_s = pk.report.wall_seconds;
   d.stop_reason = pr.stop_reason;
-  d.quasi_static = pr.quasi_static;
-  d.platen_velocity_peak = pr.platen_velocity_peak;
-  d.quasi_static_from_travel = pr.quasi_static_from_travel;
+  static_cast<PlatenRunMeasures&>(d) = PlatenRunMeasures::of(pr);
   if (pr.half_peak.valid && pr.half_peak.force > 0.0) {
     const double st = brazilian_strength(pr.half_peak.force, in.genesis.diameter);
     const auto& s = pr.half_peak.centre_stress;
@@ -239,16 +237,8 @@ std::string disc_result_json(const DiscResult& d, const std::string& specimen,
       .field("steps", d.steps)
       .field("wall_s", d.wall_s)
       .field("genesis_wall_s", d.genesis_wall_s)
-      .field("stop_reason", d.stop_reason)
-      .field("platen_velocity_peak_m_per_s", d.platen_velocity_peak)
-      .field("quasi_static_from_travel_m", d.quasi_static_from_travel);
-  j.key("quasi_static")
-      .begin_object()
-      .field("force_balance_error_max", d.quasi_static.force_balance_error_max)
-      .field("unbalanced_ratio_mean", d.quasi_static.unbalanced_ratio_mean)
-      .field("kinetic_to_strain_max", d.quasi_static.kinetic_to_strain_max)
-      .field("warnings", d.quasi_static.warnings)
-      .end_object();
+      .field("stop_reason", d.stop_reason);
+  write_platen_measures(j, d);
   j.field("centre_sigma_xx_over_sigma_t", d.centre_sxx_over_sigma_t)
       .field("centre_sigma_yy_over_sigma_xx", d.centre_syy_over_sxx)
       .end_object();
@@ -274,17 +264,7 @@ DiscResult disc_result_from_json(const JsonValue& v) {
   d.wall_s = v.at("wall_s").number();
   d.genesis_wall_s = v.at("genesis_wall_s").number();
   d.stop_reason = v.at("stop_reason").text();
-  // Absent from the disc results written before the adaptive platen speed.
-  if (v.has("platen_velocity_peak_m_per_s"))
-    d.platen_velocity_peak = v.at("platen_velocity_peak_m_per_s").number();
-  if (v.has("quasi_static_from_travel_m"))
-    d.quasi_static_from_travel = v.at("quasi_static_from_travel_m").number();
-  const JsonValue& q = v.at("quasi_static");
-  d.quasi_static.force_balance_error_max = q.at("force_balance_error_max").number();
-  d.quasi_static.unbalanced_ratio_mean = q.at("unbalanced_ratio_mean").number();
-  d.quasi_static.kinetic_to_strain_max = q.at("kinetic_to_strain_max").number();
-  for (const auto& w : q.at("warnings").items())
-    d.quasi_static.warnings.push_back(w.text());
+  static_cast<PlatenRunMeasures&>(d) = read_platen_measures(v);
   d.centre_sxx_over_sigma_t = v.at("centre_sigma_xx_over_sigma_t").number();
   d.centre_syy_over_sxx = v.at("centre_sigma_yy_over_sigma_xx").number();
   return d;

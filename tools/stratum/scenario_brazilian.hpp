@@ -3,6 +3,7 @@
 // angles β, several seeds. Shared with the sweep and convergence-study scenarios, which run
 // Brazilian cases derived from a base case.
 #include "case_file.hpp"
+#include "platen_result_json.hpp"
 #include "platen_test.hpp"
 #include "rock_library.hpp"
 #include "scenario.hpp"
@@ -39,8 +40,8 @@ struct BrazilianInputs {
   RunCheckpoint checkpoint;
 };
 
-/// One disc (one seed, one angle).
-struct DiscResult {
+/// One disc (one seed, one angle); its speed and quasi-static measures are the base.
+struct DiscResult : PlatenRunMeasures {
   double beta = 0.0;
   std::int64_t seed = 0;
   double peak_force = 0.0, sigma_t = 0.0;
@@ -52,12 +53,9 @@ struct DiscResult {
   std::int64_t steps = 0;
   double wall_s = 0.0, genesis_wall_s = 0.0;
   std::string stop_reason;
-  QuasiStaticMeasures quasi_static;
-  double centre_sxx_over_sigma_t = 0.0;   ///< −σ_xx/(2F/πD) at 0.5 F_peak (tension is −)
-  double centre_syy_over_sxx = 0.0;       ///< σ_yy/σ_xx at 0.5 F_peak (Hondros: −3)
-  std::size_t n_crack_events = 0;         ///< crack events of the crack log (for the log line)
-  double platen_velocity_peak = 0.0;      ///< highest platen speed used [m/s]
-  double quasi_static_from_travel = -1.0; ///< adaptive: closure where v fell back for good [m]
+  double centre_sxx_over_sigma_t = 0.0; ///< −σ_xx/(2F/πD) at 0.5 F_peak (tension is −)
+  double centre_syy_over_sxx = 0.0;     ///< σ_yy/σ_xx at 0.5 F_peak (Hondros: −3)
+  std::size_t n_crack_events = 0;       ///< crack events of the crack log (for the log line)
 };
 
 /// Per-angle statistics over seeds and the curve analysis.

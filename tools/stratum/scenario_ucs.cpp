@@ -17,6 +17,7 @@
 #include "json_writer.hpp"
 #include "load_curve.hpp"
 #include "mpi_context.hpp"
+#include "platen_result_json.hpp"
 #include "platen_test.hpp"
 #include "rock_library.hpp"
 #include "scenario.hpp"
@@ -57,7 +58,7 @@ struct UcsInputs {
   double checkpoint_interval = 1800.0; ///< output.checkpoint_interval [s] (checkpoint_state.hpp)
 };
 
-struct UcsResult {
+struct UcsResult : PlatenRunMeasures {
   double beta = 0.0;
   std::int64_t seed = 0;
   UniaxialModuli moduli;
@@ -65,9 +66,6 @@ struct UcsResult {
   std::int64_t steps = 0;
   double wall_s = 0.0;
   std::string stop_reason;
-  QuasiStaticMeasures quasi_static;
-  double platen_velocity_peak = 0.0;      ///< highest platen speed used [m/s]
-  double quasi_static_from_travel = -1.0; ///< adaptive: closure where v fell back for good [m]
 };
 
 UcsInputs read_inputs(Case& c) {
@@ -226,9 +224,7 @@ std::optional<UcsResult> run_ucs_specimen(const UcsInputs& in, const dem::Packin
   u.steps = pr.steps;
   u.wall_s = pr.wall_s;
   u.stop_reason = pr.stop_reason;
-  u.quasi_static = pr.quasi_static;
-  u.platen_velocity_peak = pr.platen_velocity_peak;
-  u.quasi_static_from_travel = pr.quasi_static_from_travel;
+  static_cast<PlatenRunMeasures&>(u) = PlatenRunMeasures::of(pr);
   write_platen_outputs(out_dir / ck.specimen, pr, log, in.vtk, 2.0 * g.min_radius,
                        ResultsMeta{checkpoint.resolved_case, static_cast<std::uint64_t>(u.seed)});
   std::filesystem::remove(ck.file); // the results are complete: the checkpoint is stale
@@ -250,17 +246,9 @@ std::string ucs_result_json(const UcsResult& u, const std::string& specimen,
       .field("nu", u.nu)
       .field("steps", u.steps)
       .field("wall_s", u.wall_s)
-      .field("stop_reason", u.stop_reason)
-      .field("platen_velocity_peak_m_per_s", u.platen_velocity_peak)
-      .field("quasi_static_from_travel_m", u.quasi_static_from_travel);
-  j.key("quasi_static")
-      .begin_object()
-      .field("force_balance_error_max", u.quasi_static.force_balance_error_max)
-      .field("unbalanced_ratio_mean", u.quasi_static.unbalanced_ratio_mean)
-      .field("kinetic_to_strain_max", u.quasi_static.kinetic_to_strain_max)
-      .field("warnings", u.quasi_static.warnings)
-      .end_object()
-      .end_object();
+      .field("stop_reason", u.stop_reason);
+  write_platen_measures(j, u);
+  j.end_object();
   return j.str() + "\n";
 }
 
@@ -275,17 +263,7 @@ UcsResult ucs_result_from_json(const JsonValue& v) {
   u.steps = v.at("steps").integer();
   u.wall_s = v.at("wall_s").number();
   u.stop_reason = v.at("stop_reason").text();
-  // Absent from the results written before the adaptive platen speed.
-  if (v.has("platen_velocity_peak_m_per_s"))
-    u.platen_velocity_peak = v.at("platen_velocity_peak_m_per_s").number();
-  if (v.has("quasi_static_from_travel_m"))
-    u.quasi_static_from_travel = v.at("quasi_static_from_travel_m").number();
-  const JsonValue& q = v.at("quasi_static");
-  u.quasi_static.force_balance_error_max = q.at("force_balance_error_max").number();
-  u.quasi_static.unbalanced_ratio_mean = q.at("unbalanced_ratio_mean").number();
-  u.quasi_static.kinetic_to_strain_max = q.at("kinetic_to_strain_max").number();
-  for (const auto& w : q.at("warnings").items())
-    u.quasi_static.warnings.push_back(w.text());
+  static_cast<PlatenRunMeasures&>(u) = read_platen_measures(v);
   return u;
 }
 
