@@ -389,8 +389,13 @@ def main():
       "`test.seeds=[5,6,7,8]`): sigma_t at v = 7.204 6.955 7.496 6.819 MPa, at v/2 = 7.124 6.759 7.500 "
       "6.671 MPa, per disc -1.1 -2.8 +0.0 -2.2 %, seed mean -1.5 %. Over seeds 1-8 the mean changes by "
       "-2.6 % (standard error of the mean per-disc change 0.8 %). Seed 4 alone moved -7.5 % (another crack "
-      "path). So the 50 mm criterion holds on eight seeds but not on the four above, and halving the speed "
-      "lowers sigma_t by about 2-3 % at this size: the default speed sits at the criterion's edge.")
+      "path). Session 15 added seeds 9-16 (`test.seeds=[9,10,11,12,13,14,15,16]`, same commands): sigma_t at "
+      "v = 7.245 6.368 6.901 7.197 5.893 6.424 7.236 6.038 MPa, at v/2 = 6.784 6.269 6.919 6.924 5.920 5.984 "
+      "7.200 6.286 MPa, per disc -6.4 -1.6 +0.3 -3.8 +0.5 -6.9 -0.5 +4.1 %, seed mean -1.9 %. Over seeds "
+      "1-16 the mean changes by -2.3 % (6.840 -> 6.685 MPa; standard error of the mean per-disc change "
+      "0.8 %). So the 50 mm criterion holds on sixteen and on eight seeds but not on the four above, and "
+      "halving the speed lowers sigma_t by about 2-3 % at this size: the default speed sits at the "
+      "criterion's edge.")
     w("- Tried and not kept: (1) platen speed 0.1 m/s per platen (at S = 0.8): the 50 mm disc gave sigma_t = 6.884 MPa against "
       "6.182 MPa at 0.05 m/s (+11.4 %, 46,928 steps), so the default stays 0.05 m/s. (2) The closed unbonded "
       "(slit) flat joints in the lanes as well: slower (41 against 36 s for the disc's loading), because most "
@@ -407,7 +412,13 @@ def main():
       "burst of cracks before the peak took the platen imbalance to 7.9 %; it needs the full re-validation "
       "and was not adopted. Skipping the final sigma_0 check as well (21,400-35,400 steps) gave a worse "
       "packing (coordination 3.71, floaters 4.6 %). Block sums of FIRE's three sums on both threads saved 4 % "
-      "of a genesis step (not bitwise: not kept alone).")
+      "of a genesis step (not bitwise: not kept alone). (6) Session 15: a thread that has finished its blocks "
+      "of a step's contact or particle pass taking the other thread's last blocks (work stealing, one "
+      "compare-and-swap per block; bitwise the same load curve): the disc's loading on the packing cache "
+      "took 14.4-14.5 s against 14.1 s, back to back in the slow state (round trip 362-394 ns), because a "
+      "stolen block's contact and particle data then cross the cores twice. Measured before it: the two "
+      "threads' work in the contact pass differs by 0.78 s per disc and in the particle pass by 0.40 s, "
+      "whoever is slower, and the passes' fork and join cost 0.46 s; 1.2 s of the 14.0 s are serial.")
     w("- Not run by this script: Table 3 cases 1, 4, 5 (case files `cases/brazilian/table3_case*.toml`) and the full "
       "convergence study (`cases/brazilian/convergence_basic.toml`).\n")
     w("## 6. Tunnel excavation (issue 6)\n")
