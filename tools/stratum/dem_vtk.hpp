@@ -97,15 +97,29 @@ inline BondState smooth_joint_bond_state(const dem::SmoothJointModel& m, std::si
 }
 } // namespace detail
 
-/// Collects every ball-ball contact of `sim` (any Simulation<...>) with its last-step force.
-template <class Sim> ContactSnapshot snapshot_contacts(const Sim& sim) {
+/// Collects every ball-ball contact of `sim` (any Simulation<...>) with its last-step force into
+/// `s`, replacing what it held. Its vectors keep their storage: a loading test snapshots the
+/// contacts several hundred times per specimen (platen_test.cpp), and re-filling recycled vectors
+/// saves their allocation and first-touch page faults.
+template <class Sim> void snapshot_contacts_into(const Sim& sim, ContactSnapshot& s) {
   using Batches = typename Sim::Batches;
-  ContactSnapshot s;
   std::size_t n_total = 0;
   [&]<std::size_t... I>(std::index_sequence<I...>) {
     ((n_total += sim.template batch<std::tuple_element_t<I, Batches>>().pairs.size()), ...);
   }
   (std::make_index_sequence<std::tuple_size_v<Batches>>{});
+  const auto refill = [n_total](auto& v) {
+    v.clear();
+    v.reserve(n_total);
+  };
+  refill(s.i1);
+  refill(s.i2);
+  refill(s.id1);
+  refill(s.id2);
+  refill(s.fx);
+  refill(s.fy);
+  refill(s.model);
+  refill(s.bond_state);
   // The simulation lays out its per-contact force array at the start of a step; contacts erased
   // after the last gather shrink the batches but not that layout, which the size check detects.
   s.forces_valid = n_total == sim.n_pairs();
@@ -136,6 +150,12 @@ template <class Sim> ContactSnapshot snapshot_contacts(const Sim& sim) {
     (one_batch(std::integral_constant<std::size_t, I>{}), ...);
   }
   (std::make_index_sequence<std::tuple_size_v<Batches>>{});
+}
+
+/// Every ball-ball contact of `sim` with its last-step force (snapshot_contacts_into).
+template <class Sim> ContactSnapshot snapshot_contacts(const Sim& sim) {
+  ContactSnapshot s;
+  snapshot_contacts_into(sim, s);
   return s;
 }
 

@@ -67,19 +67,27 @@ PlatenLoading read_platen_loading(Case& c, const PlatenLoading& defaults) {
 
 namespace {
 
-StateCapture capture(const dem::RockSimulation& sim, const dem::CrackLog& log, double force,
-                     double travel, const dem::StressRegion& region) {
-  StateCapture c;
+// Copies the state into `c`, replacing what it held; the copies are assignments, so c's vectors
+// keep their storage (a disc makes ~470 captures of ~3 MB each: in fresh vectors, allocation and
+// first-touch page faults were most of their 0.4 s).
+void capture_into(StateCapture& c, const dem::RockSimulation& sim, const dem::CrackLog& log,
+                  double force, double travel, const dem::StressRegion& region) {
   c.valid = true;
   c.force = force;
   c.travel = travel;
   c.time = sim.time();
   c.step = static_cast<std::int64_t>(sim.step_count());
   c.particles = sim.particles();
-  c.contacts = snapshot_contacts(sim);
+  snapshot_contacts_into(sim, c.contacts);
   c.walls = sim.walls();
   c.n_cracks = log.n_events();
   c.centre_stress = sim.measure_stress(region);
+}
+
+StateCapture capture(const dem::RockSimulation& sim, const dem::CrackLog& log, double force,
+                     double travel, const dem::StressRegion& region) {
+  StateCapture c;
+  capture_into(c, sim, log, force, travel, region);
   return c;
 }
 
@@ -366,7 +374,8 @@ PlatenTestResult run_platen_test(dem::RockSimulation& sim, dem::CrackLog& log,
   const std::size_t top = st.top, bot = st.bot;
   const double t0 = st.t0;
   std::deque<StateCapture>& levels = st.levels;
-  double last_checkpoint = 0.0; // wall seconds since t_start
+  std::vector<StateCapture> spare; // storage of dropped level captures (capture_into)
+  double last_checkpoint = 0.0;    // wall seconds since t_start
   // More than one DEM thread (run.dem_threads > 1, or 0 for a disc that runs alone or outlives
   // the run's other specimens, dem_threads_now): kept only while it is measured to be faster
   // (dem/thread_governor.hpp; the steps are the same bitwise).
@@ -426,14 +435,20 @@ PlatenTestResult run_platen_test(dem::RockSimulation& sim, dem::CrackLog& log,
     if (new_max)
       st.running_max = ff;
     if (ff > 0.0 && ff >= st.next_level) {
-      levels.push_back(capture(sim, log, ff, travel, region));
+      // A level dropped below half the running maximum lends its storage to the next one.
+      levels.emplace_back(spare.empty() ? StateCapture{} : std::move(spare.back()));
+      if (!spare.empty())
+        spare.pop_back();
+      capture_into(levels.back(), sim, log, ff, travel, region);
       st.next_level = ff * kLevelRatio;
-      while (!levels.empty() && levels.front().force < 0.5 * st.running_max / kLevelRatio)
+      while (!levels.empty() && levels.front().force < 0.5 * st.running_max / kLevelRatio) {
+        spare.push_back(std::move(levels.front()));
         levels.pop_front();
+      }
     }
     if (new_max && ff > st.peak_capture_force * 1.002 &&
         s - st.last_peak_capture >= kPeakCaptureSteps) {
-      r.at_peak = capture(sim, log, ff, travel, region);
+      capture_into(r.at_peak, sim, log, ff, travel, region);
       st.peak_capture_force = ff;
       st.last_peak_capture = s;
     }
