@@ -12,8 +12,18 @@
 #include <numbers>
 #include <random>
 #include <sstream>
+#include <utility>
 
 namespace stratum::dem {
+
+GenesisError::GenesisError(std::string parameter, const std::string& unit, double value,
+                           std::string reason)
+    : std::runtime_error([&] {
+        std::ostringstream os;
+        os << "genesis." << parameter << " [" << unit << "] = " << value << ": " << reason;
+        return os.str();
+      }()),
+      parameter_(std::move(parameter)), reason_(std::move(reason)), value_(value) {}
 
 void GenesisParameters::validate() const {
   if (shape == VesselShape::circle) {
@@ -636,18 +646,16 @@ Packing pack_specimen(const GenesisParameters& gp) {
   out.report = rep;
   if (std::abs(rep.porosity - gp.porosity) > gp.porosity_tolerance) {
     std::ostringstream os;
-    os << "genesis.porosity [-] = " << gp.porosity
-       << ": cannot be reached: the frictionless packing at the locked-in stress "
+    os << "cannot be reached: the frictionless packing at the locked-in stress "
        << gp.locked_in_stress << " Pa has porosity " << rep.porosity << " (tolerance "
        << gp.porosity_tolerance << ")";
-    throw GenesisError(os.str());
+    throw GenesisError("porosity", "-", gp.porosity, os.str());
   }
   if (std::abs(rep.mean_stress - gp.locked_in_stress) >
       1.5 * gp.stress_tolerance * gp.locked_in_stress) {
     std::ostringstream os;
-    os << "genesis.locked_in_stress [Pa] = " << gp.locked_in_stress << ": not reached in "
-       << rep.n_steps << " steps (reached " << rep.mean_stress << " Pa)";
-    throw GenesisError(os.str());
+    os << "not reached in " << rep.n_steps << " steps (reached " << rep.mean_stress << " Pa)";
+    throw GenesisError("locked_in_stress", "Pa", gp.locked_in_stress, os.str());
   }
   return out;
 }

@@ -259,4 +259,13 @@ TEST_CASE("genesis: bad input names the parameter") {
   gp.porosity = 0.11;
   gp.porosity_tolerance = 0.01;
   CHECK(message(gp).find("genesis.porosity [-] = 0.11: cannot be reached") != std::string::npos);
+  // The error names the target for a driver to translate into its case key.
+  try {
+    pack_specimen(gp);
+    FAIL("no GenesisError");
+  } catch (const GenesisError& e) {
+    CHECK(e.parameter() == "porosity");
+    CHECK(e.value() == 0.11);
+    CHECK(e.reason().rfind("cannot be reached", 0) == 0);
+  }
 }

@@ -241,7 +241,7 @@ CalibrationInputs read_calibration_inputs(Case& c) {
       static_cast<int>(c.integer("specimen.max_release_steps", 3000, 0, 10'000'000));
   auto& ug = in.uniaxial.genesis;
   ug.shape = dem::VesselShape::rectangle;
-  read_specimen_packing(c, ug, density, genesis_modulus);
+  in.uniaxial.genesis_keys = read_specimen_packing(c, ug, density, genesis_modulus);
   ug.width = c.quantity("uniaxial.width", Dim::length, 50e-3, Range::positive());
   ug.height = c.quantity("uniaxial.height", Dim::length, 100e-3, Range::positive());
   if (std::min(ug.width, ug.height) < 10.0 * ug.max_radius())
@@ -258,7 +258,7 @@ CalibrationInputs read_calibration_inputs(Case& c) {
 
   auto& dg = in.disc.genesis;
   dg.shape = dem::VesselShape::circle;
-  read_specimen_packing(c, dg, density, genesis_modulus);
+  in.disc.genesis_keys = read_specimen_packing(c, dg, density, genesis_modulus);
   dg.diameter = c.quantity("brazilian.diameter", Dim::length, 50e-3, Range::positive());
   if (dg.diameter < 10.0 * dg.max_radius())
     c.fail("brazilian.diameter", "must be at least 10 R_max");
@@ -412,7 +412,7 @@ private:
       dem::GenesisParameters g = st.genesis;
       g.seed = static_cast<std::uint64_t>(st.seeds[i]);
       g.n_threads = 1;
-      CachedPacking cp = pack_specimen_cached(g, packing_cache_);
+      CachedPacking cp = pack_specimen_cached(g, packing_cache_, st.genesis_keys);
       packs[i] = std::move(cp.packing);
       if (!quiet_) {
 #pragma omp critical(stratum_log)

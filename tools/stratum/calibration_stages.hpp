@@ -66,6 +66,7 @@ struct CalibrationSearchSettings {
 /// One specimen family: its packing parameters, seeds and loading.
 struct SpecimenSetup {
   dem::GenesisParameters genesis;
+  GenesisKeys genesis_keys; ///< where the case sets the genesis targets (error messages)
   std::vector<std::int64_t> seeds;
   PlatenLoading loading;
   bool platen_modulus_follows_rock =

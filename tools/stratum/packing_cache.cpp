@@ -194,7 +194,8 @@ void PackingCache::store(const dem::Packing& p) const {
   }
 }
 
-CachedPacking pack_specimen_cached(const dem::GenesisParameters& g, const PackingCache& cache) {
+CachedPacking pack_specimen_cached(const dem::GenesisParameters& g, const PackingCache& cache,
+                                   const GenesisKeys& keys) {
   CachedPacking out;
   const auto t0 = std::chrono::steady_clock::now();
   if (std::optional<dem::Packing> p = cache.load(g)) {
@@ -206,7 +207,13 @@ CachedPacking pack_specimen_cached(const dem::GenesisParameters& g, const Packin
     out.packing.report.cpu_seconds = w; // one thread read it
     return out;
   }
-  out.packing = dem::pack_specimen(g);
+  try {
+    out.packing = dem::pack_specimen(g);
+  } catch (const dem::GenesisError& e) {
+    if (keys.table.empty())
+      throw;
+    throw CaseError(keys.describe(e));
+  }
   out.original_wall_seconds = out.packing.report.wall_seconds;
   cache.store(out.packing);
   return out;

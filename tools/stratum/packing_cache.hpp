@@ -10,6 +10,8 @@
 // and a hash of the executable's bytes: a packing of another build is never used). A file whose
 // content hash, format or key does not match is not used (a warning says why) and the genesis
 // runs and rewrites it.
+#include "genesis_keys.hpp"
+
 #include "stratum/dem/genesis.hpp"
 
 #include <filesystem>
@@ -61,7 +63,10 @@ struct CachedPacking {
 
 /// The packing of `g`: from the cache when it holds it, else by dem::pack_specimen (then stored).
 /// A cached packing's report keeps its genesis figures except wall_seconds and cpu_seconds, which
-/// become the load time (what this run spent on it).
-CachedPacking pack_specimen_cached(const dem::GenesisParameters& g, const PackingCache& cache);
+/// become the load time (what this run spent on it). A genesis that cannot reach its porosity or
+/// locked-in stress throws CaseError naming the case's key when `keys` has a table
+/// (GenesisKeys::describe), else dem::GenesisError.
+CachedPacking pack_specimen_cached(const dem::GenesisParameters& g, const PackingCache& cache,
+                                   const GenesisKeys& keys = {});
 
 } // namespace stratum::driver

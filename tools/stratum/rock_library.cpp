@@ -170,8 +170,8 @@ RockDefinition read_rock(Case& c) {
   return r;
 }
 
-void read_specimen_packing(Case& c, dem::GenesisParameters& g, double density,
-                           double effective_modulus) {
+GenesisKeys read_specimen_packing(Case& c, dem::GenesisParameters& g, double density,
+                                  double effective_modulus) {
   g.min_radius = c.quantity("specimen.min_radius", Dim::length, 0.2e-3, Range::positive());
   g.radius_ratio =
       c.quantity("specimen.radius_ratio", Dim::dimensionless, 1.66, Range::closed(1.0, 10.0));
@@ -182,6 +182,7 @@ void read_specimen_packing(Case& c, dem::GenesisParameters& g, double density,
       c.quantity("specimen.locked_in_stress", Dim::stress, 0.1e6, Range::positive());
   g.density = density;
   g.effective_modulus = effective_modulus;
+  return GenesisKeys::of(c, "specimen");
 }
 
 void check_particle_count(Case& c, const dem::GenesisParameters& g, const std::string& size_key) {

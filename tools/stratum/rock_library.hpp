@@ -14,6 +14,7 @@
 // from the library (which writes them out, spec dem.md §9); keys absent from both take the spec §9
 // defaults of the DEM structs.
 #include "case_file.hpp"
+#include "genesis_keys.hpp"
 
 #include "stratum/dem/bond_installation.hpp"
 #include "stratum/dem/genesis.hpp"
@@ -62,9 +63,10 @@ RockDefinition read_rock(Case& c);
 /// Reads the [specimen] packing keys the Brazilian disc and the uniaxial specimen share
 /// (min_radius, radius_ratio, porosity, porosity_tolerance, locked_in_stress; spec dem.md §6) into
 /// g, with the particle density [kg/m^3] and the genesis contact modulus E* [Pa] (the rock's, or a
-/// calibration's fixed genesis modulus). The shape and its sizes are the caller's.
-void read_specimen_packing(Case& c, dem::GenesisParameters& g, double density,
-                           double effective_modulus);
+/// calibration's fixed genesis modulus). The shape and its sizes are the caller's. Returns where
+/// the case sets the genesis targets, for the genesis's errors (genesis_keys.hpp).
+GenesisKeys read_specimen_packing(Case& c, dem::GenesisParameters& g, double density,
+                                  double effective_modulus);
 
 /// The most particles a specimen of this 2D code may hold (~1 kB each with its contacts: 10 GB,
 /// days of run time). Far above the finest case of the paper (R_min = 0.02 mm in a 50 mm disc:

@@ -59,7 +59,8 @@ BrazilianInputs read_brazilian_inputs(Case& c) {
   auto& g = in.genesis;
   g.shape = dem::VesselShape::circle;
   g.diameter = c.quantity("specimen.diameter", Dim::length, 50e-3, Range::positive());
-  read_specimen_packing(c, g, in.rock.density, in.rock.particle_contact.effective_modulus);
+  in.genesis_keys =
+      read_specimen_packing(c, g, in.rock.density, in.rock.particle_contact.effective_modulus);
   if (g.diameter < 10.0 * g.max_radius())
     c.fail("specimen.diameter",
            "must be at least 10 R_max = " + std::to_string(10.0 * g.max_radius()) +
@@ -355,6 +356,7 @@ BrazilianSetOutcome run_brazilian_set(const std::vector<BrazilianRun>& runs,
       PackingJob pj;
       pj.parameters = in.genesis;
       pj.parameters.seed = static_cast<std::uint64_t>(seed);
+      pj.keys = in.genesis_keys;
       pj.label = runs[r].label + "seed_" + std::to_string(seed);
       pj.dem_threads = in.dem_threads;
       pj.needed = false;

@@ -22,6 +22,7 @@ namespace stratum::driver {
 struct BrazilianInputs {
   RockDefinition rock;
   dem::GenesisParameters genesis; ///< [specimen]: disc diameter, R_min, radius ratio, porosity, σ0
+  GenesisKeys genesis_keys;       ///< where the case sets the genesis targets (error messages)
   bool weak_planes = true;        ///< false: an unjointed isotropic disc (spec §10.7)
   double joint_offset = 0.0;      ///< offset of the plane family from the centre [m] (spec §9)
   std::vector<double> angles;     ///< β [rad], in [0, π/2]

@@ -95,6 +95,7 @@ constexpr double kDeg = 180.0 / std::numbers::pi;
 struct TunnelInputs {
   RockDefinition rock;
   dem::GenesisParameters genesis;
+  GenesisKeys genesis_keys;        ///< where the case sets the genesis targets (error messages)
   std::string packing = "genesis"; ///< "genesis" (pack_specimen) or "box" (make_box_packing)
   bool ring = false;               ///< dem.region_shape = "ring" (tunnel_region.hpp)
   bool layered = true;
@@ -157,6 +158,7 @@ TunnelInputs read_inputs(Case& c) {
   g.porosity_tolerance =
       c.quantity("dem.porosity_tolerance", Dim::dimensionless, 0.02, Range::positive());
   g.locked_in_stress = c.quantity("dem.locked_in_stress", Dim::stress, 0.1e6, Range::positive());
+  in.genesis_keys = GenesisKeys::of(c, "dem");
   g.seed = static_cast<std::uint64_t>(c.integer("dem.seed", 1, 1, 1'000'000'000));
   g.density = in.rock.density;
   in.packing = c.string("dem.packing", "genesis", {"box", "genesis"});
@@ -220,6 +222,12 @@ TunnelInputs read_inputs(Case& c) {
   in.dem_threads = dem_threads > 0 ? dem_threads : std::max(1, omp_get_max_threads());
   in.timestep_safety = read_timestep_safety(c, in.timestep_safety);
   g.n_threads = in.dem_threads;
+  // As the disc's diameter check (scenario_brazilian.cpp): a region of a few grains cannot be
+  // packed (the genesis vessel needs 6 R_max) nor hold a damaged zone.
+  if (region < 10.0 * g.max_radius())
+    c.fail("dem.min_radius",
+           "the DEM region (dem.region_size = " + std::to_string(region) +
+               " m) must be at least 10 R_max = " + std::to_string(10.0 * g.max_radius()) + " m");
   try {
     g.validate();
   } catch (const dem::InvalidParameter& e) {
@@ -241,7 +249,11 @@ TunnelInputs read_inputs(Case& c) {
                (in.ring ? " (the ring's outer circle)" : "") +
                " (grid.size > 1.2 x dem.region_size = " + std::to_string(1.2 * region) + " m)");
   if (!(in.segment_length <= 0.25 * region))
-    c.fail("grid.segment_length", "at least 4 interface segments per side are needed");
+    c.fail("grid.segment_length",
+           "at least 4 interface segments per side are needed: the segment length (default 3.5 "
+           "mean grain diameters) must be <= 0.25 x dem.region_size = " +
+               std::to_string(0.25 * region) + " m; it is " + std::to_string(in.segment_length) +
+               " m");
   // Inadmissible elastic constants are rejected by check_admissible when the grid is built; do it
   // here so `stratum check` reports them.
   continuum::check_admissible(continuum::TransverselyIsotropicConstants::table6(in.layer_angle),
@@ -343,7 +355,7 @@ int run(Case& c, const RunOptions& options) {
     pk = ck.packing(in.genesis);
   } else if (in.packing == "genesis") {
     // A circular vessel for the ring (read_inputs); from the cache when an earlier run made it.
-    CachedPacking cp = pack_specimen_cached(in.genesis, options.packing_cache);
+    CachedPacking cp = pack_specimen_cached(in.genesis, options.packing_cache, in.genesis_keys);
     pk = std::move(cp.packing);
     if (cp.from_cache)
       say("packing from the cache " + options.packing_cache.file_for(in.genesis).string() +

@@ -48,6 +48,7 @@ constexpr double kDeg = 180.0 / std::numbers::pi;
 struct UcsInputs {
   RockDefinition rock;
   dem::GenesisParameters genesis;
+  GenesisKeys genesis_keys; ///< where the case sets the genesis targets (error messages)
   bool weak_planes = true;
   double joint_offset = 0.0;
   std::vector<double> angles;
@@ -75,7 +76,8 @@ UcsInputs read_inputs(Case& c) {
   g.shape = dem::VesselShape::rectangle;
   g.width = c.quantity("specimen.width", Dim::length, 50e-3, Range::positive());
   g.height = c.quantity("specimen.height", Dim::length, 100e-3, Range::positive());
-  read_specimen_packing(c, g, in.rock.density, in.rock.particle_contact.effective_modulus);
+  in.genesis_keys =
+      read_specimen_packing(c, g, in.rock.density, in.rock.particle_contact.effective_modulus);
   if (std::min(g.width, g.height) < 10.0 * g.max_radius())
     c.fail("specimen.width", "width and height must be at least 10 R_max");
   check_particle_count(c, g, "specimen.width");
@@ -321,6 +323,7 @@ int run(Case& c, const RunOptions& options) {
     PackingJob pj;
     pj.parameters = in.genesis;
     pj.parameters.seed = static_cast<std::uint64_t>(in.seeds[is]);
+    pj.keys = in.genesis_keys;
     pj.label = "seed_" + std::to_string(in.seeds[is]);
     pj.dem_threads = 1;
     pj.needed = false;

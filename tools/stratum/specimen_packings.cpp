@@ -100,7 +100,7 @@ PackingSet pack_specimens(const std::vector<PackingJob>& jobs, bool quiet,
   s.run = [&](const SpecimenTask& t) -> std::optional<std::string> {
     dem::GenesisParameters g = jobs[map[t.index]].parameters;
     g.n_threads = t.dem_threads(jobs[map[t.index]].dem_threads);
-    const CachedPacking c = pack_specimen_cached(g, cache);
+    const CachedPacking c = pack_specimen_cached(g, cache, jobs[map[t.index]].keys);
     std::string out(1, c.from_cache ? 'C' : 'G');
     out.append(reinterpret_cast<const char*>(&c.original_wall_seconds), sizeof(double));
     return out + packing_to_bytes(c.packing);

@@ -9,6 +9,8 @@
 // per particle (~28 kB for a 50 mm disc of 1200 particles ... 0.2 MB for 8000), sent once, and is
 // bitwise the packing rank 0 would have computed (genesis is deterministic, so either choice gives
 // the same numbers; docs/mpi.md has the measured costs).
+#include "genesis_keys.hpp"
+
 #include "stratum/dem/genesis.hpp"
 
 #include <optional>
@@ -19,6 +21,7 @@ namespace stratum::driver {
 
 struct PackingJob {
   dem::GenesisParameters parameters; ///< with its seed
+  GenesisKeys keys;                  ///< where the case sets its targets (genesis error messages)
   std::string label;                 ///< for messages, e.g. "point_01/seed_2"
   int dem_threads = 1; ///< threads of the genesis when it runs alone in its process (0: all)
   bool needed = true;  ///< false: no specimen of it is left to run (resume)

@@ -110,10 +110,21 @@ struct Packing {
   GenesisReport report;
 };
 
-/// Thrown when genesis cannot reach a target (porosity, locked-in stress).
+/// Thrown when genesis cannot reach a target (porosity, locked-in stress). parameter() names the
+/// GenesisParameters member of the target ("porosity", "locked_in_stress"; empty for a failure that
+/// no single target explains), so that a driver can name its own case key for it.
 class GenesisError : public std::runtime_error {
 public:
-  using std::runtime_error::runtime_error;
+  explicit GenesisError(const std::string& what) : std::runtime_error(what) {}
+  /// what(): "genesis.<parameter> [<unit>] = <value>: <reason>".
+  GenesisError(std::string parameter, const std::string& unit, double value, std::string reason);
+  const std::string& parameter() const { return parameter_; }
+  double value() const { return value_; }
+  const std::string& reason() const { return reason_; }
+
+private:
+  std::string parameter_, reason_;
+  double value_ = 0.0;
 };
 
 /// Runs steps 1–5 of spec §6.1. Throws InvalidParameter for bad parameters and GenesisError for an
