@@ -95,41 +95,37 @@ TEST_CASE("platen speed control: bad input is rejected before anything is writte
 TEST_CASE("a genesis target the packing cannot reach is reported with the case's key and file") {
   // The dem library names its own parameter (genesis.porosity); the user's case sets
   // specimen.porosity (a disc) or dem.porosity (the tunnel's DEM region), so the message names
-  // that key, where it is set, its value and the porosity reached.
-  auto run_case = [](const std::string& name, const std::string& text) {
+  // that key, where it is set, its value and the reason. Runs the case text and checks: non-zero
+  // exit, `expected` in the message, no library name.
+  auto expect_error = [](const std::string& name, const std::string& text,
+                         const std::string& expected) {
     const auto dir = scratch_dir("genesis_target_" + name);
     write_text(dir / "case.toml", text);
-    return run_stratum("run " + (dir / "case.toml").string() + " --out " + (dir / "out").string() +
-                       " --quiet");
+    const RunResult r = run_stratum("run " + (dir / "case.toml").string() + " --out " +
+                                    (dir / "out").string() + " --quiet");
+    INFO(name << ": " << r.output);
+    CHECK(r.exit_code != 0);
+    CHECK_MESSAGE(r.output.find(expected) != std::string::npos, expected);
+    CHECK(r.output.find("genesis.porosity") == std::string::npos);
   };
   // 0.11 lies below what a frictionless random packing reaches (it jams near 0.165-0.17).
-  const RunResult disc =
-      run_case("disc", "kind = \"brazilian\"\n[rock]\nname = \"basic\"\n"
-                       "[specimen]\ndiameter = \"12 mm\"\nporosity = 0.11\nporosity_tolerance = "
-                       "0.01\n[test]\nangles = [\"90 deg\"]\nseeds = [1]\n[output]\nvtk = false\n");
-  INFO(disc.output);
-  CHECK(disc.exit_code != 0);
-  CHECK(disc.output.find("case.toml:6: specimen.porosity = 0.11: cannot be reached") !=
-        std::string::npos);
-  CHECK(disc.output.find("genesis.porosity") == std::string::npos);
+  expect_error("disc",
+               "kind = \"brazilian\"\n[rock]\nname = \"basic\"\n"
+               "[specimen]\ndiameter = \"12 mm\"\nporosity = 0.11\nporosity_tolerance = 0.01\n"
+               "[test]\nangles = [\"90 deg\"]\nseeds = [1]\n[output]\nvtk = false\n",
+               "case.toml:6: specimen.porosity = 0.11: cannot be reached");
   // Half-metre grains in a 12 m region: ~80 grains, whose wall porosity keeps the packing above
   // the target.
-  const RunResult tunnel = run_case(
-      "tunnel", "kind = \"tunnel\"\n[rock]\nname = \"phyllite\"\n"
-                "[dem]\nregion_size = \"12 m\"\nmin_radius = \"0.5 m\"\nporosity = 0.16\n"
-                "[grid]\nsize = \"16 m\"\nradial_zones = 8\ngrading = 4\nsegment_length = \"1 m\"\n"
-                "[tunnel]\ndiameter = \"1.2 m\"\n[output]\nvtk = false\n");
-  INFO(tunnel.output);
-  CHECK(tunnel.exit_code != 0);
-  CHECK(tunnel.output.find("case.toml:7: dem.porosity = 0.16: cannot be reached") !=
-        std::string::npos);
-  CHECK(tunnel.output.find("genesis.porosity") == std::string::npos);
-  // Grains too large for the region: rejected before the genesis, naming the grain size.
-  const RunResult few =
-      run_case("tunnel_few", "kind = \"tunnel\"\n[rock]\nname = \"phyllite\"\n"
-                             "[dem]\nregion_size = \"4 m\"\nmin_radius = \"0.5 m\"\n"
-                             "[grid]\nsize = \"16 m\"\n[tunnel]\ndiameter = \"1.2 m\"\n");
-  INFO(few.output);
-  CHECK(few.exit_code != 0);
-  CHECK(few.output.find("dem.min_radius = 0.5 m: the DEM region") != std::string::npos);
+  expect_error("tunnel",
+               "kind = \"tunnel\"\n[rock]\nname = \"phyllite\"\n"
+               "[dem]\nregion_size = \"12 m\"\nmin_radius = \"0.5 m\"\nporosity = 0.16\n"
+               "[grid]\nsize = \"16 m\"\nradial_zones = 8\ngrading = 4\nsegment_length = \"1 m\"\n"
+               "[tunnel]\ndiameter = \"1.2 m\"\n[output]\nvtk = false\n",
+               "case.toml:7: dem.porosity = 0.16: cannot be reached");
+  // Grains too large for the region: refused before the genesis, naming the grain size.
+  expect_error("tunnel_few",
+               "kind = \"tunnel\"\n[rock]\nname = \"phyllite\"\n"
+               "[dem]\nregion_size = \"4 m\"\nmin_radius = \"0.5 m\"\n"
+               "[grid]\nsize = \"16 m\"\n[tunnel]\ndiameter = \"1.2 m\"\n",
+               "dem.min_radius = 0.5 m: the DEM region");
 }
