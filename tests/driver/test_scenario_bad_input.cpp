@@ -114,6 +114,13 @@ TEST_CASE("a genesis target the packing cannot reach is reported with the case's
                "[specimen]\ndiameter = \"12 mm\"\nporosity = 0.11\nporosity_tolerance = 0.01\n"
                "[test]\nangles = [\"90 deg\"]\nseeds = [1]\n[output]\nvtk = false\n",
                "case.toml:6: specimen.porosity = 0.11: cannot be reached");
+  // Millimetre grains in a 40 mm disc (~200 grains): the default 0.16 is out of reach too, and the
+  // message says that it is the default.
+  expect_error("disc_default",
+               "kind = \"brazilian\"\n[rock]\nname = \"basic\"\n"
+               "[specimen]\ndiameter = \"40 mm\"\nmin_radius = \"1 mm\"\n"
+               "[test]\nangles = [\"90 deg\"]\nseeds = [1]\n[output]\nvtk = false\n",
+               "case.toml: specimen.porosity = 0.16 (the default): cannot be reached");
   // Half-metre grains in a 12 m region: ~80 grains, whose wall porosity keeps the packing above
   // the target.
   expect_error("tunnel",

@@ -16,12 +16,13 @@ struct GenesisKeys {
   std::string table;        ///< "specimen" or "dem" (empty: the library's names)
   std::string porosity_at;  ///< Case::location of <table>.porosity
   std::string locked_in_at; ///< Case::location of <table>.locked_in_stress
+  bool porosity_set = false, locked_in_set = false; ///< false: the case leaves the default
 
   /// The locations of `table`'s genesis targets in `c`.
   static GenesisKeys of(const Case& c, const std::string& table);
 
-  /// "<location>: <table>.<parameter> = <value> <unit>: <reason>" for a failed target; e.what()
-  /// for a failure that names no target, or without a table.
+  /// "<location>: <table>.<parameter> = <value> <unit>[ (the default)]: <reason>" for a failed
+  /// target; e.what() for a failure that names no target, or without a table.
   std::string describe(const dem::GenesisError& e) const;
 };
 
