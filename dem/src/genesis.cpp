@@ -23,7 +23,7 @@ GenesisError::GenesisError(std::string parameter, const std::string& unit, doubl
         os << "genesis." << parameter << " [" << unit << "] = " << value << ": " << reason;
         return os.str();
       }()),
-      parameter_(std::move(parameter)), reason_(std::move(reason)), value_(value) {}
+      parameter_(std::move(parameter)), unit_(unit), reason_(std::move(reason)), value_(value) {}
 
 void GenesisParameters::validate() const {
   if (shape == VesselShape::circle) {

@@ -266,6 +266,7 @@ TEST_CASE("genesis: bad input names the parameter") {
   } catch (const GenesisError& e) {
     CHECK(e.parameter() == "porosity");
     CHECK(e.value() == 0.11);
+    CHECK(e.unit() == "-");
     CHECK(e.reason().rfind("cannot be reached", 0) == 0);
   }
 }

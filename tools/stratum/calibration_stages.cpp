@@ -244,8 +244,7 @@ CalibrationInputs read_calibration_inputs(Case& c) {
   in.uniaxial.genesis_keys = read_specimen_packing(c, ug, density, genesis_modulus);
   ug.width = c.quantity("uniaxial.width", Dim::length, 50e-3, Range::positive());
   ug.height = c.quantity("uniaxial.height", Dim::length, 100e-3, Range::positive());
-  if (std::min(ug.width, ug.height) < 10.0 * ug.max_radius())
-    c.fail("uniaxial.width", "width and height must be at least 10 R_max");
+  check_grains_fit(c, "uniaxial.width", std::min(ug.width, ug.height), ug, "width and height");
   in.uniaxial.seeds = read_seeds(c, "uniaxial.seeds");
   // Loading defaults of scenario_ucs.cpp.
   auto& ul = in.uniaxial.loading;
@@ -260,8 +259,7 @@ CalibrationInputs read_calibration_inputs(Case& c) {
   dg.shape = dem::VesselShape::circle;
   in.disc.genesis_keys = read_specimen_packing(c, dg, density, genesis_modulus);
   dg.diameter = c.quantity("brazilian.diameter", Dim::length, 50e-3, Range::positive());
-  if (dg.diameter < 10.0 * dg.max_radius())
-    c.fail("brazilian.diameter", "must be at least 10 R_max");
+  check_grains_fit(c, "brazilian.diameter", dg.diameter, dg, "the disc");
   in.disc.seeds = read_seeds(c, "brazilian.seeds");
   // Loading defaults of scenario_brazilian.cpp.
   auto& dl = in.disc.loading;

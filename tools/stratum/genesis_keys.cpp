@@ -5,20 +5,26 @@
 namespace stratum::driver {
 
 GenesisKeys GenesisKeys::of(const Case& c, const std::string& table) {
-  const std::string porosity = table + ".porosity", locked_in = table + ".locked_in_stress";
-  return {table, c.location(porosity), c.location(locked_in), c.has(porosity), c.has(locked_in)};
+  GenesisKeys k{table, {}};
+  for (const char* parameter : {"porosity", "locked_in_stress"}) {
+    const std::string key = table + "." + parameter;
+    k.targets.push_back({parameter, c.location(key), c.has(key)});
+  }
+  return k;
 }
 
 std::string GenesisKeys::describe(const dem::GenesisError& e) const {
-  const bool porosity = e.parameter() == "porosity";
-  if (table.empty() || !(porosity || e.parameter() == "locked_in_stress"))
-    return e.what();
-  // A target left at its default is said to be one: the user then knows to set it.
-  std::ostringstream os;
-  os << (porosity ? porosity_at : locked_in_at) << ": " << table << "." << e.parameter() << " = "
-     << e.value() << (porosity ? "" : " Pa")
-     << ((porosity ? porosity_set : locked_in_set) ? "" : " (the default)") << ": " << e.reason();
-  return os.str();
+  for (const Target& t : targets) {
+    if (t.parameter != e.parameter())
+      continue;
+    // A target left at its default is said to be one: the user then knows to set it.
+    std::ostringstream os;
+    os << t.at << ": " << table << "." << t.parameter << " = " << e.value()
+       << (e.unit() == "-" ? "" : " " + e.unit()) << (t.set ? "" : " (the default)") << ": "
+       << e.reason();
+    return os.str();
+  }
+  return e.what();
 }
 
 } // namespace stratum::driver

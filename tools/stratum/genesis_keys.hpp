@@ -9,14 +9,19 @@
 #include "stratum/dem/genesis.hpp"
 
 #include <string>
+#include <vector>
 
 namespace stratum::driver {
 
 struct GenesisKeys {
-  std::string table;        ///< "specimen" or "dem" (empty: the library's names)
-  std::string porosity_at;  ///< Case::location of <table>.porosity
-  std::string locked_in_at; ///< Case::location of <table>.locked_in_stress
-  bool porosity_set = false, locked_in_set = false; ///< false: the case leaves the default
+  /// One target: its GenesisParameters name (dem::GenesisError::parameter()), Case::location of
+  /// <table>.<parameter>, and whether the case sets it (false: the default).
+  struct Target {
+    std::string parameter, at;
+    bool set = false;
+  };
+  std::string table;           ///< "specimen" or "dem" (empty: the library's names)
+  std::vector<Target> targets; ///< porosity, locked_in_stress
 
   /// The locations of `table`'s genesis targets in `c`.
   static GenesisKeys of(const Case& c, const std::string& table);

@@ -16,6 +16,7 @@
 #include <cstdio>
 #include <deque>
 #include <limits>
+#include <utility>
 
 namespace stratum::driver {
 
@@ -374,8 +375,8 @@ PlatenTestResult run_platen_test(dem::RockSimulation& sim, dem::CrackLog& log,
   const std::size_t top = st.top, bot = st.bot;
   const double t0 = st.t0;
   std::deque<StateCapture>& levels = st.levels;
-  std::vector<StateCapture> spare; // storage of dropped level captures (capture_into)
-  double last_checkpoint = 0.0;    // wall seconds since t_start
+  StateCapture spare;           // the storage of the last dropped level capture (capture_into)
+  double last_checkpoint = 0.0; // wall seconds since t_start
   // More than one DEM thread (run.dem_threads > 1, or 0 for a disc that runs alone or outlives
   // the run's other specimens, dem_threads_now): kept only while it is measured to be faster
   // (dem/thread_governor.hpp; the steps are the same bitwise).
@@ -435,14 +436,13 @@ PlatenTestResult run_platen_test(dem::RockSimulation& sim, dem::CrackLog& log,
     if (new_max)
       st.running_max = ff;
     if (ff > 0.0 && ff >= st.next_level) {
-      // A level dropped below half the running maximum lends its storage to the next one.
-      levels.emplace_back(spare.empty() ? StateCapture{} : std::move(spare.back()));
-      if (!spare.empty())
-        spare.pop_back();
+      // A level dropped below half the running maximum lends its storage to the next one (one
+      // level is added per step at most, so one spare is enough).
+      levels.push_back(std::exchange(spare, StateCapture{}));
       capture_into(levels.back(), sim, log, ff, travel, region);
       st.next_level = ff * kLevelRatio;
       while (!levels.empty() && levels.front().force < 0.5 * st.running_max / kLevelRatio) {
-        spare.push_back(std::move(levels.front()));
+        spare = std::move(levels.front());
         levels.pop_front();
       }
     }

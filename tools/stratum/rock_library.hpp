@@ -74,6 +74,12 @@ GenesisKeys read_specimen_packing(Case& c, dem::GenesisParameters& g, double den
 /// ~5e10).
 inline constexpr double max_specimen_particles = 1e7;
 
+/// Rejects a specimen whose `size` [m] (a disc's diameter, the smaller side of a rectangle, the
+/// tunnel's DEM region) is below 10 R_max: it would hold only a few grains (and the genesis
+/// vessel needs 6 R_max). Fails `key`; `what` names the size in the message.
+void check_grains_fit(Case& c, const std::string& key, double size, const dem::GenesisParameters& g,
+                      const std::string& what);
+
 /// Rejects a packing that would hold more than max_specimen_particles (estimated as genesis sizes
 /// it: solid area / mean particle area), naming `size_key` with the estimate; genesis would
 /// otherwise exhaust memory after the output directory exists. Call after the keys are read.

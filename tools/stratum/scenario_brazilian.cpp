@@ -61,10 +61,7 @@ BrazilianInputs read_brazilian_inputs(Case& c) {
   g.diameter = c.quantity("specimen.diameter", Dim::length, 50e-3, Range::positive());
   in.genesis_keys =
       read_specimen_packing(c, g, in.rock.density, in.rock.particle_contact.effective_modulus);
-  if (g.diameter < 10.0 * g.max_radius())
-    c.fail("specimen.diameter",
-           "must be at least 10 R_max = " + std::to_string(10.0 * g.max_radius()) +
-               " m so that the disc holds more than a few particles");
+  check_grains_fit(c, "specimen.diameter", g.diameter, g, "the disc");
   check_particle_count(c, g, "specimen.diameter");
   in.weak_planes = c.boolean("specimen.weak_planes", true);
   in.joint_offset = c.quantity("specimen.joint_offset", Dim::length, 0.0);

@@ -222,12 +222,9 @@ TunnelInputs read_inputs(Case& c) {
   in.dem_threads = dem_threads > 0 ? dem_threads : std::max(1, omp_get_max_threads());
   in.timestep_safety = read_timestep_safety(c, in.timestep_safety);
   g.n_threads = in.dem_threads;
-  // As the disc's diameter check (scenario_brazilian.cpp): a region of a few grains cannot be
-  // packed (the genesis vessel needs 6 R_max) nor hold a damaged zone.
-  if (region < 10.0 * g.max_radius())
-    c.fail("dem.min_radius",
-           "the DEM region (dem.region_size = " + std::to_string(region) +
-               " m) must be at least 10 R_max = " + std::to_string(10.0 * g.max_radius()) + " m");
+  // A region of a few grains can neither be packed nor hold a damaged zone.
+  check_grains_fit(c, "dem.min_radius", region, g,
+                   "the DEM region (dem.region_size = " + std::to_string(region) + " m)");
   try {
     g.validate();
   } catch (const dem::InvalidParameter& e) {

@@ -78,8 +78,7 @@ UcsInputs read_inputs(Case& c) {
   g.height = c.quantity("specimen.height", Dim::length, 100e-3, Range::positive());
   in.genesis_keys =
       read_specimen_packing(c, g, in.rock.density, in.rock.particle_contact.effective_modulus);
-  if (std::min(g.width, g.height) < 10.0 * g.max_radius())
-    c.fail("specimen.width", "width and height must be at least 10 R_max");
+  check_grains_fit(c, "specimen.width", std::min(g.width, g.height), g, "width and height");
   check_particle_count(c, g, "specimen.width");
   in.weak_planes = c.boolean("specimen.weak_planes", true);
   in.joint_offset = c.quantity("specimen.joint_offset", Dim::length, 0.0);

@@ -119,11 +119,12 @@ public:
   /// what(): "genesis.<parameter> [<unit>] = <value>: <reason>".
   GenesisError(std::string parameter, const std::string& unit, double value, std::string reason);
   const std::string& parameter() const { return parameter_; }
+  const std::string& unit() const { return unit_; } ///< SI unit of value(), "-" if none
   double value() const { return value_; }
   const std::string& reason() const { return reason_; }
 
 private:
-  std::string parameter_, reason_;
+  std::string parameter_, unit_, reason_;
   double value_ = 0.0;
 };
 
