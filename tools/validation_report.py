@@ -385,7 +385,7 @@ def main():
       "(the speed-ups above): 17.7 s cold in the fast state (100 ns) and 19.8-21.5 s in the slow state "
       "(320-390 ns; section 5's run 21.5 s at 382 ns), so the cold disc still misses the target by up to "
       "1.5 s in the slow state. Session 15 (state captures of the platen loop into recycled storage, "
-      "bitwise the same): 20.2-20.7 s cold and 13.3-13.5 s on the cache in the slow state (352-430 ns), "
+      "bitwise the same): 20.2-20.7 s cold and 13.3-13.7 s on the cache in the slow state (352-430 ns), "
       "still up to 0.7 s over the target cold.")
     w("- Section 4's 50 mm pair with four more seeds (session 12, outside this script: the same commands with "
       "`test.seeds=[5,6,7,8]`): sigma_t at v = 7.204 6.955 7.496 6.819 MPa, at v/2 = 7.124 6.759 7.500 "
