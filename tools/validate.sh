@@ -69,8 +69,10 @@ done
 run perf_disc50 "$B/basic.toml" --set "test.seeds=[1]" --set 'test.angles=["90 deg"]' --set output.vtk=false --packing-cache "$out/packing_cache"
 run perf_disc50_warm "$B/basic.toml" --set "test.seeds=[1]" --set 'test.angles=["90 deg"]' --set output.vtk=false --packing-cache "$out/packing_cache"
 run perf_curve50 "$B/basic.toml" --set "test.seeds=[1]" --set output.vtk=false
-# 4 at the paper size: four seeds at beta = 90 deg, at v and v/2 (one disc's change scatters by a few %).
-speed50=(--set 'test.seeds=[1,2,3,4]' --set 'test.angles=["90 deg"]' --set output.vtk=false)
+# 4 at the paper size: 16 seeds at beta = 90 deg, at v and v/2. One disc's change scatters by a few %
+# (sd 3 %), so four seeds leave the mean change a standard error of ~1.5 %, half the 3 % criterion;
+# 16 bring it to ~0.8 % (session 15: seeds 1-4 gave -3.8 %, 9-16 -1.9 %, 1-16 -2.3 %).
+speed50=(--set 'test.seeds=[1,2,3,4,5,6,7,8,9,10,11,12,13,14,15,16]' --set 'test.angles=["90 deg"]' --set output.vtk=false)
 run speed50_ref "$B/basic.toml" "${speed50[@]}"
 run speed50_half_speed "$B/basic.toml" "${speed50[@]}" --set 'loading.platen_velocity="0.025 m/s"'
 /usr/bin/python3 "$root/tools/validation_report.py" "$out" "$root/docs/validation.md" $([ $full = 1 ] && echo --full)

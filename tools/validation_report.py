@@ -202,7 +202,7 @@ def main():
       "III phyllite, IV shale, V slate.\n")
 
     # 4. speed
-    w("## 4. Halving the platen speed (case 0, beta = 0, 45, 90 deg, seeds 1-4)\n")
+    w("## 4. Halving the platen speed (case 0)\n")
     a, b = load(out, "case0_speed_ref"), load(out, "case0_half_speed")
     if a and b and a["angles_deg"] == b["angles_deg"]:
         # change = (sigma_t(v/2) - sigma_t(v)) / sigma_t(v): what halving the default speed does.
@@ -246,16 +246,27 @@ def main():
         ch = (mb - ma) / ma  # as above: (v/2 - v) / v
         at_v = " ".join(f"{da[k]['sigma_t_Pa'] * 1e-6:.3f}" for k in seeds)
         at_half = " ".join(f"{db[k]['sigma_t_Pa'] * 1e-6:.3f}" for k in seeds)
-        at_v = " ".join(f"{da[k]['sigma_t_Pa'] * 1e-6:.3f}" for k in seeds)
-        at_half = " ".join(f"{db[k]['sigma_t_Pa'] * 1e-6:.3f}" for k in seeds)
-        discs = " ".join(pct((db[k]["sigma_t_Pa"] - da[k]["sigma_t_Pa"]) / da[k]["sigma_t_Pa"]) for k in seeds)
+        changes = [(db[k]["sigma_t_Pa"] - da[k]["sigma_t_Pa"]) / da[k]["sigma_t_Pa"] for k in seeds]
+        discs = " ".join(pct(c) for c in changes)
+        sem = 0.0
+        if len(changes) > 1:
+            mean_c = sum(changes) / len(changes)
+            sem = (sum((c - mean_c) ** 2 for c in changes) / (len(changes) - 1) / len(changes)) ** 0.5
+        first_four = ""
+        if len(seeds) > 4:
+            # The four-seed figure of earlier reports, to show how far a small seed set moves it.
+            f4 = seeds[:4]
+            c4 = (sum(db[k]["sigma_t_Pa"] for k in f4) - sum(da[k]["sigma_t_Pa"] for k in f4)) / sum(
+                da[k]["sigma_t_Pa"] for k in f4)
+            first_four = f" Seeds {f4} alone: {pct(c4)}."
         w(f"Paper size (50 mm, {a['specimens'][0]['n_particles']} grains for seed {seeds[0]}), beta = 90 deg, seeds {seeds}: "
           f"sigma_t at v = {at_v} MPa (mean {ma * 1e-6:.3f}); "
           f"at v/2 = {at_half} MPa (mean {mb * 1e-6:.3f}). "
           f"Change of the seed mean {pct(ch)} (target < 3 %: {'met' if abs(ch) < 0.03 else 'MISSED'}); per disc {discs}; "
-          f"steps {a['steps']} at v, {b['steps']} at v/2.\n")
+          f"steps {a['steps']} at v, {b['steps']} at v/2; standard error of the mean per-disc change "
+          f"{100 * sem:.1f} % over {len(seeds)} discs." + first_four + "\n")
     else:
-        w("The 50 mm four-seed pair (speed50_ref, speed50_half_speed) has not run.\n")
+        w("The 50 mm pair (speed50_ref, speed50_half_speed) has not run.\n")
     if a or b:
         w("The full study (v, v/2, v/4 and two particle sizes): `stratum run cases/brazilian/convergence_basic.toml`.\n")
 
@@ -387,17 +398,13 @@ def main():
       "1.5 s in the slow state. Session 15 (state captures of the platen loop into recycled storage, "
       "bitwise the same): 20.2-20.7 s cold and 13.3-13.7 s on the cache in the slow state (352-430 ns), "
       "still up to 0.7 s over the target cold.")
-    w("- Section 4's 50 mm pair with four more seeds (session 12, outside this script: the same commands with "
-      "`test.seeds=[5,6,7,8]`): sigma_t at v = 7.204 6.955 7.496 6.819 MPa, at v/2 = 7.124 6.759 7.500 "
-      "6.671 MPa, per disc -1.1 -2.8 +0.0 -2.2 %, seed mean -1.5 %. Over seeds 1-8 the mean changes by "
-      "-2.6 % (standard error of the mean per-disc change 0.8 %). Seed 4 alone moved -7.5 % (another crack "
-      "path). Session 15 added seeds 9-16 (`test.seeds=[9,10,11,12,13,14,15,16]`, same commands): sigma_t at "
-      "v = 7.245 6.368 6.901 7.197 5.893 6.424 7.236 6.038 MPa, at v/2 = 6.784 6.269 6.919 6.924 5.920 5.984 "
-      "7.200 6.286 MPa, per disc -6.4 -1.6 +0.3 -3.8 +0.5 -6.9 -0.5 +4.1 %, seed mean -1.9 %. Over seeds "
-      "1-16 the mean changes by -2.3 % (6.840 -> 6.685 MPa; standard error of the mean per-disc change "
-      "0.8 %). So the 50 mm criterion holds on sixteen and on eight seeds but not on the four above, and "
-      "halving the speed lowers sigma_t by about 2-3 % at this size: the default speed sits at the "
-      "criterion's edge.")
+    w("- Section 4's 50 mm pair: until session 15 this script ran seeds 1-4 (-3.8 %, missed); sessions 12 and 15 "
+      "ran seeds 5-8 and 9-16 by hand with the same commands (-1.5 % and -1.9 %), the same sigma_t per disc as "
+      "above. One disc's change scatters with a standard deviation of about 3 % (another crack path: seed 4 "
+      "-7.5 %, seed 16 +4.1 %), so four seeds leave the mean change a standard error of 1.5 %, half the "
+      "criterion, and the script runs all sixteen since session 16. On them the criterion holds (-2.3 %, "
+      "standard error 0.8 %); halving the speed lowers sigma_t by about 2-3 % at this size, so the default "
+      "speed sits near the criterion's edge.")
     w("- Tried and not kept: (1) platen speed 0.1 m/s per platen (at S = 0.8): the 50 mm disc gave sigma_t = 6.884 MPa against "
       "6.182 MPa at 0.05 m/s (+11.4 %, 46,928 steps), so the default stays 0.05 m/s. (2) The closed unbonded "
       "(slit) flat joints in the lanes as well: slower (41 against 36 s for the disc's loading), because most "
