@@ -198,20 +198,6 @@ constexpr double fire_alpha_start = 0.1;
 constexpr double fire_alpha_decay = 0.99;
 constexpr int fire_n_min = 5;
 
-// FIRE's downhill mixing v <- (1 - alpha) v + c a (c = alpha |v| / |a|). Per particle, so threads
-// give the serial values (the sums that make c stay serial: their order is part of the packing);
-// a 50 mm disc spends 5 % of its genesis here.
-void fire_mix_velocities(ParticleStore& p, double alpha, double c, int n_threads) {
-  const std::size_t n = p.size();
-  if (n < threaded_loop_min_size)
-    n_threads = 1;
-#pragma omp parallel for num_threads(n_threads) schedule(static) if (n_threads > 1)
-  for (std::size_t i = 0; i < n; ++i) {
-    p.vx[i] = (1.0 - alpha) * p.vx[i] + c * p.fx[i] * p.inv_mass[i];
-    p.vy[i] = (1.0 - alpha) * p.vy[i] + c * p.fy[i] * p.inv_mass[i];
-  }
-}
-
 class Packer {
 public:
   Packer(const GenesisParameters& gp, const std::vector<double>& x, const std::vector<double>& y,
@@ -268,6 +254,7 @@ public:
         // Radius as a function of the step, so no round-off accumulates.
         const double e = (st * n_grow + k) / static_cast<double>(n_stages * n_grow);
         const double f = std::pow(m0, e - 1.0);
+        sim_.apply_velocity_mix(); // with the masses of the radii it was computed for
         for (std::size_t i = 0; i < p.size(); ++i) {
           p.set_radius(i, target_r[p.id[i]] * f);
         }
@@ -278,6 +265,7 @@ public:
   }
 
   void scale_radii(double s) {
+    sim_.apply_velocity_mix();
     ParticleStore& p = sim_.particles();
     for (std::size_t k = 0; k < p.size(); ++k) {
       p.set_radius(k, p.radius[k] * s);
@@ -302,10 +290,12 @@ public:
       a2 += ax * ax + ay * ay;
     }
     if (power > 0.0) {
-      if (a2 > 0.0) {
-        fire_mix_velocities(p, fire_alpha_, fire_alpha_ * std::sqrt(v2 / a2),
-                            sim_.settings().n_threads);
-      }
+      // FIRE's downhill mixing v <- (1 - alpha) v + c a with c = alpha |v| / |a|, per particle,
+      // done by the next step's particle pass (defer_velocity_mix: one parallel loop less per
+      // step, 9 % of a 50 mm disc's genesis in the slow state). The sums that make c stay serial:
+      // their order is part of the packing.
+      if (a2 > 0.0)
+        sim_.defer_velocity_mix(1.0 - fire_alpha_, fire_alpha_ * std::sqrt(v2 / a2));
       if (++fire_downhill_ > fire_n_min)
         fire_alpha_ *= fire_alpha_decay;
     } else {
@@ -324,13 +314,15 @@ public:
       for (int k = 0; k < every; ++k)
         fire_step();
       s += every;
-      if (sim_.unbalanced_force_ratio() < tol)
+      if (sim_.unbalanced_force_ratio() < tol) // forces only: a deferred mix may wait
         break;
     }
+    sim_.apply_velocity_mix(); // the callers change radii or read the state
     return s;
   }
 
   void calm() {
+    sim_.apply_velocity_mix();
     ParticleStore& p = sim_.particles();
     std::fill(p.vx.begin(), p.vx.end(), 0.0);
     std::fill(p.vy.begin(), p.vy.end(), 0.0);
@@ -514,6 +506,7 @@ public:
         n_float += v < 3 ? 1 : 0;
       if (static_cast<double>(n_float) <= gp_.floater_fraction * static_cast<double>(nc.size()))
         break;
+      sim_.apply_velocity_mix(); // radii change below
       ParticleStore& p = sim_.particles();
       const LinearBatch& lin = sim_.linear();
       std::vector<std::vector<double>> gaps(p.size());

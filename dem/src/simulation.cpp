@@ -104,6 +104,52 @@ void SimulationCore::prepare_first_step_() {
   timestep_due_ = true;
 }
 
+namespace {
+// v <- keep v + c F / m for particles [begin, end) (defer_velocity_mix). Restrict pointers: through
+// the vectors' own members every store would reload the others' data pointers (5x slower here).
+void mix_velocities(ParticleStore& p, std::size_t begin, std::size_t end, double keep, double c) {
+  double* __restrict vx = p.vx.data();
+  double* __restrict vy = p.vy.data();
+  const double* __restrict fx = p.fx.data();
+  const double* __restrict fy = p.fy.data();
+  const double* __restrict inv_m = p.inv_mass.data();
+  for (std::size_t i = begin; i < end; ++i) {
+    vx[i] = keep * vx[i] + c * fx[i] * inv_m[i];
+    vy[i] = keep * vy[i] + c * fy[i] * inv_m[i];
+  }
+}
+} // namespace
+
+bool SimulationCore::timestep_settings_changed_() const {
+  return timestep_settings_valid_ &&
+         timestep_settings_ != std::array<double, 3>{settings_.timestep,
+                                                     settings_.density_scaling_timestep,
+                                                     settings_.safety_factor};
+}
+
+bool SimulationCore::velocity_mix_can_wait_(bool contact_pass_reads_velocities) const {
+  // Everything that runs before the particle pass (update_contacts_ of Simulation<...>): the
+  // first step's set-up and a rebuild re-set masses and may re-sort storage, a timestep update
+  // re-sets the density-scaled masses, and a contact pass that reads velocities needs them mixed.
+  return started_ && !contact_pass_reads_velocities && !timestep_due_ &&
+         !timestep_settings_changed_() && !needs_rebuild_();
+}
+
+void SimulationCore::apply_velocity_mix() {
+  if (!velocity_mix_.pending)
+    return;
+  velocity_mix_.pending = false;
+  const std::size_t n = particles_.size();
+  const int n_threads = n >= threaded_loop_min_size ? settings_.n_threads : 1;
+  constexpr std::size_t block = particle_block_;
+  const std::size_t n_blocks = (n + block - 1) / block;
+  // Per particle (mix_velocities, as integrate_'s fused mix): the same values for any thread count.
+#pragma omp parallel for num_threads(n_threads) schedule(static) if (n_threads > 1)
+  for (std::size_t b = 0; b < n_blocks; ++b)
+    mix_velocities(particles_, b * block, std::min(n, (b + 1) * block), velocity_mix_.keep,
+                   velocity_mix_.c);
+}
+
 bool SimulationCore::needs_rebuild_() const {
   if (force_rebuild_ || x_ref_.size() != particles_.size() || wall_ref_.size() != 5 * walls_.size())
     return true;
@@ -738,10 +784,20 @@ void SimulationCore::integrate_(bool gather) {
     if (wall_block_start_.size() != n_blocks + 1 || wall_block_entry_.size() != wall_.i.size())
       throw std::logic_error("simulation: wall contacts by block out of date (layout_ not run)");
   }
+  // A deferred velocity mix (defer_velocity_mix) that step() let wait: each block mixes its own
+  // particles with their forces of the last step before its wall contacts and gather, which is
+  // what mixing every particle before the pass gives.
+  if (velocity_mix_.pending && !gather)
+    apply_velocity_mix();
+  const bool mix = velocity_mix_.pending;
+  const double mix_keep = velocity_mix_.keep, mix_c = velocity_mix_.c;
+  velocity_mix_.pending = false;
   std::array<double, 5> sums{};
   {
     part_.resize(n_blocks);
     for_each_block(n_blocks, settings_.n_threads, &integrate_split_, [&](std::size_t b) {
+      if (mix)
+        mix_velocities(p, b * block, std::min(n, (b + 1) * block), mix_keep, mix_c);
       if (walls) // before the gather reads them; the same values as compute_wall_forces_
         for (std::uint32_t e = wall_block_start_[b]; e < wall_block_start_[b + 1]; ++e)
           wall_contact_force_(wall_block_entry_[e], pending_dt_);

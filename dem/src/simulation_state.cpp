@@ -12,6 +12,7 @@
 #include "stratum/dem/walls.hpp"
 
 #include <algorithm>
+#include <stdexcept>
 #include <utility>
 
 namespace stratum::dem {
@@ -477,6 +478,9 @@ std::vector<std::uint8_t> flags(std::initializer_list<bool> f) {
 } // namespace
 
 void SimulationCore::save_core_state_(StateArchive& a) const {
+  // A deferred mix is not state a restart could replay: its owner applies it first.
+  if (velocity_mix_.pending)
+    throw std::logic_error("save_state: a deferred velocity mix is pending (apply_velocity_mix)");
   particles_.save_state("particles/", a);
   save_walls(walls_, "walls/", a);
   const std::string c = "core/";

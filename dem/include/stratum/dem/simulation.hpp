@@ -173,6 +173,21 @@ public:
   /// grid that needs one global dt, spec continuum_coupling.md §4.4).
   void request_timestep_update() { timestep_due_ = true; }
 
+  /// Velocity mixing v <- keep v + c F / m of every particle (FIRE's downhill step, genesis.cpp),
+  /// with F and 1/m of the present state, applied by the next step() in its particle pass (one
+  /// parallel loop less per step) when nothing in that step reads the velocities or changes the
+  /// masses before the pass (no hook, no neighbour rebuild, no timestep update, a contact pass
+  /// that reads positions only), and at its start otherwise. Either way the state is bitwise that
+  /// of mixing now (apply_velocity_mix). Until then particles() shows the unmixed velocities: a
+  /// caller that reads or changes particles between steps applies the mix first.
+  void defer_velocity_mix(double keep, double c) {
+    apply_velocity_mix();
+    velocity_mix_ = {true, keep, c};
+  }
+  /// Applies a deferred velocity mix now (no-op without one).
+  void apply_velocity_mix();
+  bool velocity_mix_pending() const { return velocity_mix_.pending; }
+
   /// sigma = (1/A) sum F2 (x) (x2 - x1) over ball-ball contacts whose contact point lies in the
   /// region, plus ball-wall contacts with F (on the ball) (x) (x_ball - x_c); last step's forces.
   Stress2D measure_stress(const StressRegion& region) const;
@@ -206,6 +221,11 @@ protected:
   // ---- called by Simulation<...> ----
   void prepare_first_step_();
   bool needs_rebuild_() const;
+  /// The timestep settings differ from those of the last timestep update (one is then due).
+  bool timestep_settings_changed_() const;
+  /// A deferred velocity mix can wait for the particle pass of the next step: nothing before the
+  /// pass reads velocities or changes masses. `contact_pass_reads_velocities` is the batches' say.
+  bool velocity_mix_can_wait_(bool contact_pass_reads_velocities) const;
   void find_candidate_pairs_(std::vector<CandidatePair>& out);
   /// True when this rebuild re-sorts (every resort_interval rebuilds, the first one included).
   bool resort_due_() const;
@@ -316,6 +336,10 @@ protected:
   std::vector<std::array<double, 5>> part_; ///< integration block sums (kept to avoid reallocation)
   double step_friction_ = 0.0;
   bool energy_snapshot_ = true; ///< this step evaluates the state energies (step(bool))
+  struct VelocityMix {
+    bool pending = false;
+    double keep = 1.0, c = 0.0;
+  } velocity_mix_; ///< defer_velocity_mix: applied in the next particle pass
 };
 
 static_assert(BlockedBatch<LinearBatch>); // every Simulation's first batch joins the joint loop
@@ -378,6 +402,9 @@ public:
   /// energies (EnergyBudget::kinetic, strain keep their last values; see EnergyBudget).
   void step(bool energy_snapshot = true) {
     energy_snapshot_ = energy_snapshot;
+    if (velocity_mix_.pending &&
+        (!pre_hooks_.empty() || !velocity_mix_can_wait_(contact_pass_reads_velocities_())))
+      apply_velocity_mix();
     for (auto& h : pre_hooks_)
       h(*this);
     update_contacts_(false); // wall contacts: in the particle pass
@@ -461,6 +488,15 @@ public:
   }
 
 private:
+  /// Whether this step's contact pass reads particle velocities (shear and bend increments): the
+  /// bonded batches always do, the linear batch unless it takes its frictionless pass.
+  bool contact_pass_reads_velocities_() const {
+    if constexpr (sizeof...(Extra) > 0)
+      return true;
+    else
+      return linear().reads_velocities(context_());
+  }
+
   void update_contacts_(bool with_walls = true) {
     if (!started_) {
       linear().model.validate("linear");
@@ -479,10 +515,7 @@ private:
     // bend rotations away from the positions, so the static equilibrium depended on the dt
     // history (issue 9 hard case 4). Before the first step there is no last step.
     const double dt_last = dt_;
-    if (timestep_settings_valid_ &&
-        timestep_settings_ != std::array<double, 3>{settings_.timestep,
-                                                    settings_.density_scaling_timestep,
-                                                    settings_.safety_factor})
+    if (timestep_settings_changed_())
       timestep_due_ = true;
     if (timestep_due_) {
       fallback_modulus_ = linear().model.effective_modulus;
