@@ -106,7 +106,8 @@ void SimulationCore::prepare_first_step_() {
 
 namespace {
 // v <- keep v + c F / m for particles [begin, end) (defer_velocity_mix). Restrict pointers: through
-// the vectors' own members every store would reload the others' data pointers (5x slower here).
+// the vectors' own members every store reloads the others' data pointers (the 50 mm genesis's
+// mixes took 0.45 s that way, 0.28 s with these, in the slow state).
 void mix_velocities(ParticleStore& p, std::size_t begin, std::size_t end, double keep, double c) {
   double* __restrict vx = p.vx.data();
   double* __restrict vy = p.vy.data();
