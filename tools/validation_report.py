@@ -397,7 +397,10 @@ def main():
       "(320-390 ns; section 5's run 21.5 s at 382 ns), so the cold disc still misses the target by up to "
       "1.5 s in the slow state. Session 15 (state captures of the platen loop into recycled storage, "
       "bitwise the same): 20.2-20.7 s cold and 13.3-13.7 s on the cache in the slow state (352-430 ns), "
-      "still up to 0.7 s over the target cold.")
+      "still up to 0.7 s over the target cold. Session 16 (FIRE's velocity mixing in the next step's particle "
+      "pass, `SimulationCore::defer_velocity_mix`, bitwise the same): back to back in the slow state (350-459 ns) "
+      "20.04 / 20.72 s -> 19.80 / 19.70 s cold (genesis 6.5-6.6 s -> 6.2 s), 19.6-19.9 s in three more runs; "
+      "16.4 -> 16.3 s in the fast state (95-98 ns).")
     w("- Section 4's 50 mm pair: until session 15 this script ran seeds 1-4 (-3.8 %, missed); sessions 12 and 15 "
       "ran seeds 5-8 and 9-16 by hand with the same commands (-1.5 % and -1.9 %), the same sigma_t per disc as "
       "above. One disc's change scatters with a standard deviation of about 3 % (another crack path: seed 4 "
