@@ -265,7 +265,6 @@ public:
   }
 
   void scale_radii(double s) {
-    sim_.apply_velocity_mix();
     ParticleStore& p = sim_.particles();
     for (std::size_t k = 0; k < p.size(); ++k) {
       p.set_radius(k, p.radius[k] * s);
@@ -293,7 +292,9 @@ public:
       // FIRE's downhill mixing v <- (1 - alpha) v + c a with c = alpha |v| / |a|, per particle,
       // done by the next step's particle pass (defer_velocity_mix: one parallel loop less per
       // step, 9 % of a 50 mm disc's genesis in the slow state). The sums that make c stay serial:
-      // their order is part of the packing.
+      // their order is part of the packing. The mix is pending only until the next fire_step:
+      // relax() applies it before it returns and expand() before it changes the radii, so the
+      // rest of the Packer sees mixed velocities.
       if (a2 > 0.0)
         sim_.defer_velocity_mix(1.0 - fire_alpha_, fire_alpha_ * std::sqrt(v2 / a2));
       if (++fire_downhill_ > fire_n_min)
@@ -317,12 +318,11 @@ public:
       if (sim_.unbalanced_force_ratio() < tol) // forces only: a deferred mix may wait
         break;
     }
-    sim_.apply_velocity_mix(); // the callers change radii or read the state
+    sim_.apply_velocity_mix(); // a deferred mix lives only between fire_steps (see fire_step)
     return s;
   }
 
   void calm() {
-    sim_.apply_velocity_mix();
     ParticleStore& p = sim_.particles();
     std::fill(p.vx.begin(), p.vx.end(), 0.0);
     std::fill(p.vy.begin(), p.vy.end(), 0.0);
@@ -506,7 +506,6 @@ public:
         n_float += v < 3 ? 1 : 0;
       if (static_cast<double>(n_float) <= gp_.floater_fraction * static_cast<double>(nc.size()))
         break;
-      sim_.apply_velocity_mix(); // radii change below
       ParticleStore& p = sim_.particles();
       const LinearBatch& lin = sim_.linear();
       std::vector<std::vector<double>> gaps(p.size());

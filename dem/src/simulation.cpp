@@ -788,8 +788,6 @@ void SimulationCore::integrate_(bool gather) {
   // A deferred velocity mix (defer_velocity_mix) that step() let wait: each block mixes its own
   // particles with their forces of the last step before its wall contacts and gather, which is
   // what mixing every particle before the pass gives.
-  if (velocity_mix_.pending && !gather)
-    apply_velocity_mix();
   const bool mix = velocity_mix_.pending;
   const double mix_keep = velocity_mix_.keep, mix_c = velocity_mix_.c;
   velocity_mix_.pending = false;

@@ -199,7 +199,7 @@ void LinearBatch::update_block(std::size_t blk) {
     return;
   }
   double s = 0.0, f = 0.0;
-  if (model.friction == 0.0)
+  if (frictionless_pass(pass_.track_energy))
     loop.run<false, false, true>(b, e, s, f);
   else
     loop.run<false, false>(b, e, s, f);

@@ -106,11 +106,13 @@ struct LinearBatch {
                            ForceSpan out);
   void update_block(std::size_t block);
   void end_update(const UpdateContext& ctx, BatchEnergy& energy);
-  /// Whether update_block reads the particles' velocities: all but the frictionless pass (μ = 0
-  /// without energy tracking, which reads positions and radii only).
+  /// Whether update_block reads the particles' velocities: all but the frictionless pass, which
+  /// reads positions and radii only.
   bool reads_velocities(const UpdateContext& ctx) const {
-    return ctx.track_energy || model.friction != 0.0;
+    return !frictionless_pass(ctx.track_energy);
   }
+  /// update_block takes the frictionless pass: μ = 0 without energy tracking (the genesis).
+  bool frictionless_pass(bool track_energy) const { return !track_energy && model.friction == 0.0; }
   void stiffness(const ParticleStore& p, StiffnessSpan out) const;
   void add_contact(const NewPair& np, const ParticleStore& p);
   void keep_only(std::span<const std::uint32_t> keep);
