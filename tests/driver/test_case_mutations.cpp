@@ -204,7 +204,9 @@ const std::map<std::string, KeySpec>& case_keys() {
                             true,
                             false,
                             {bad("missing_unit", "1000", "particles", "specimen.width"),
-                             bad("huge_number", "\"100 km\"", "particles", "specimen.width")}};
+                             bad("huge_number", "\"100 km\"", "particles", "specimen.width"),
+                             // the smaller side is named (it was always specimen.width)
+                             bad("out_of_range", "\"1 mm\"", "10 R_max")}};
     k["specimen.min_radius"] = {
         Type::quantity,
         "mm",

@@ -399,6 +399,13 @@ std::string accepted_units(Dim dim) {
   return out.empty() ? std::string("no unit") : out;
 }
 
+std::string format_quantity(double value_si, Dim dim) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.4g", value_si);
+  const std::string_view unit = si_unit(dim);
+  return unit == "1" ? std::string(buf) : std::string(buf) + " " + std::string(unit);
+}
+
 namespace {
 // "a stress", "an angle": for messages.
 std::string a_dim(Dim dim) {

@@ -58,6 +58,8 @@ std::string_view dim_name(Dim dim);
 std::string_view si_unit(Dim dim);
 /// Every unit accepted for a dimension, comma separated, for messages and docs.
 std::string accepted_units(Dim dim);
+/// An SI value with four significant digits and its SI unit for messages: "9.6 m", "2e+07 Pa".
+std::string format_quantity(double value_si, Dim dim);
 
 /// A user input error: what() is the full "file:line: key = value: reason" message.
 class CaseError : public std::runtime_error {

@@ -203,9 +203,12 @@ void check_particle_count(Case& c, const dem::GenesisParameters& g, const std::s
 
 void check_grains_fit(Case& c, const std::string& key, double size, const dem::GenesisParameters& g,
                       const std::string& what) {
-  if (size < 10.0 * g.max_radius())
-    c.fail(key, what + " must be at least 10 R_max = " + std::to_string(10.0 * g.max_radius()) +
-                    " m so that it holds more than a few particles");
+  if (size < 10.0 * g.max_radius()) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.4g m", 10.0 * g.max_radius());
+    c.fail(key, what + " must be at least 10 R_max = " + buf +
+                    " so that it holds more than a few particles");
+  }
 }
 
 void check_distinct_specimens(Case& c, const std::vector<double>& angles,

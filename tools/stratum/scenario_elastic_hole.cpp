@@ -84,8 +84,9 @@ ElasticHoleInputs read_inputs(Case& c) {
                                      {"exact_traction", "exact_displacement", "rollers"});
   s.outer = continuum::parse_hole_outer_boundary(outer);
   if (!(s.radius < s.half_width)) {
-    c.fail("hole.radius", "the hole must lie inside the grid: radius " + std::to_string(s.radius) +
-                              " m >= grid.half_width " + std::to_string(s.half_width) + " m");
+    c.fail("hole.radius", "the hole must lie inside the grid: radius " +
+                              format_quantity(s.radius, Dim::length) + " >= grid.half_width " +
+                              format_quantity(s.half_width, Dim::length));
   }
   in.method = c.string("solver.method", std::string("cholmod"), {"cholmod", "explicit"});
   in.target_ratio =

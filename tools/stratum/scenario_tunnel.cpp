@@ -224,7 +224,8 @@ TunnelInputs read_inputs(Case& c) {
   g.n_threads = in.dem_threads;
   // A region of a few grains can neither be packed nor hold a damaged zone.
   check_grains_fit(c, "dem.min_radius", region, g,
-                   "the DEM region (dem.region_size = " + std::to_string(region) + " m)");
+                   "the DEM region (dem.region_size = " + format_quantity(region, Dim::length) +
+                       ")");
   try {
     g.validate();
   } catch (const dem::InvalidParameter& e) {
@@ -239,18 +240,19 @@ TunnelInputs read_inputs(Case& c) {
                                  "tunnel's with room for the damaged zone"
                                : "the tunnel must fit in the DEM region with room for the "
                                  "damaged zone") +
-               " (diameter < 0.8 x dem.region_size = " + std::to_string(0.8 * region) + " m)");
+               " (diameter < 0.8 x dem.region_size = " +
+               format_quantity(0.8 * region, Dim::length) + ")");
   if (!(in.grid_size > 1.2 * region))
-    c.fail("grid.size",
-           std::string("the grid must surround the DEM region") +
-               (in.ring ? " (the ring's outer circle)" : "") +
-               " (grid.size > 1.2 x dem.region_size = " + std::to_string(1.2 * region) + " m)");
+    c.fail("grid.size", std::string("the grid must surround the DEM region") +
+                            (in.ring ? " (the ring's outer circle)" : "") +
+                            " (grid.size > 1.2 x dem.region_size = " +
+                            format_quantity(1.2 * region, Dim::length) + ")");
   if (!(in.segment_length <= 0.25 * region))
     c.fail("grid.segment_length",
            "at least 4 interface segments per side are needed: the segment length (default 3.5 "
            "mean grain diameters) must be <= 0.25 x dem.region_size = " +
-               std::to_string(0.25 * region) + " m; it is " + std::to_string(in.segment_length) +
-               " m");
+               format_quantity(0.25 * region, Dim::length) + "; it is " +
+               format_quantity(in.segment_length, Dim::length));
   // Inadmissible elastic constants are rejected by check_admissible when the grid is built; do it
   // here so `stratum check` reports them.
   continuum::check_admissible(continuum::TransverselyIsotropicConstants::table6(in.layer_angle),
@@ -356,7 +358,7 @@ int run(Case& c, const RunOptions& options) {
     pk = std::move(cp.packing);
     if (cp.from_cache)
       say("packing from the cache " + options.packing_cache.file_for(in.genesis).string() +
-          " (its genesis took " + std::to_string(cp.original_wall_seconds) + " s)");
+          " (its genesis took " + format_quantity(cp.original_wall_seconds, Dim::time) + ")");
   } else {
     // Box packing of the DEM core (box_packing.hpp): radius expansion in a square box of
     // frictionless walls, the locked-in stress installed by radius scaling. The count gives the
@@ -806,7 +808,8 @@ int run(Case& c, const RunOptions& options) {
   ck.track("installation/cracks_near_walls", install_near_walls);
   ck.track("installation/stress_error", install_error);
   say("in-situ stress installed: " + std::to_string(install_steps) + " steps, stress error " +
-      std::to_string(install_error) + ", cracks " + std::to_string(install_cracks));
+      format_quantity(install_error, Dim::dimensionless) + ", cracks " +
+      std::to_string(install_cracks));
   if (ck.phase() < TunnelPhase::coupled_equilibrium)
     snapshot();
 
@@ -1001,7 +1004,8 @@ int run(Case& c, const RunOptions& options) {
     }
   }
   say("final equilibrium " + std::string(converged ? "reached" : "NOT reached") + ": " +
-      std::to_string(final_cycles) + " cycles, ratio " + std::to_string(ratio));
+      std::to_string(final_cycles) + " cycles, ratio " +
+      format_quantity(ratio, Dim::dimensionless));
 
   // 5. Damage metrics (cracks after the excavation started). Cracks within 3 mean diameters of
   // the coupling interface are the interface's artefacts (the wall skin, spec §4.5 item 2; issue
