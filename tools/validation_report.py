@@ -200,6 +200,34 @@ def main():
     w("\nTarget: |diff| < 15 % for sandstone, phyllite, shale and slate; the gneiss row of Table 5 looks "
       "inconsistent (spec dem.md §0.3 item 4) and is reported anyway. Fig. 13 trends: I sandstone, II gneiss, "
       "III phyllite, IV shale, V slate.\n")
+    # The curves behind the trend column, with the U-shape measure of the trend rule
+    # (tools/stratum/nfs_trend.hpp rule 1: V when the lowest NFS at 30-60 deg lies more than 0.3
+    # below the means at both ends), so that a reader sees how near a curve is to another class.
+    rows, near = [], []
+    for r in ("poster_sandstone", "leubsdorfer_gneiss", "phyllite", "boryeong_shale", "slate"):
+        n = load(out, "nfs_" + r)
+        if not n:
+            continue
+        b, v = n["angles_deg"], n["nfs"]
+        e = 1e-6  # the rule's edge slack: angles come from radians (30 deg -> 29.999999999999996)
+        lo = [x for a, x in zip(b, v) if a <= 15 + e]
+        hi = [x for a, x in zip(b, v) if a >= 75 - e]
+        mid = [x for a, x in zip(b, v) if 30 - e <= a <= 60 + e]
+        depth = min(sum(lo) / len(lo), sum(hi) / len(hi)) - min(mid) if lo and hi and mid else float("nan")
+        rows.append(f"| {r} | {n['trend']} | {n.get('paper_trend', '-')} | {' '.join(f'{x:.2f}' for x in v)} | "
+                    f"{depth:.3f} | {' '.join(n['pattern'])} |")
+        near.append((r, depth))
+    if rows:
+        w("| rock | trend | paper trend | NFS by angle (0-90 deg) | U depth (rule: V above 0.3) | patterns |")
+        w("|---|---|---|---|---|---|")
+        for row in rows:
+            w(row)
+        close = [f"{r} ({d:.3f})" for r, d in near if abs(d - 0.3) < 0.05]
+        w("\nThe U depth is min(mean NFS at beta <= 15, mean at beta >= 75) - min NFS at 30-60 deg. On Table 1 the one V "
+          "curve has 0.57 and every other curve at most 0.14, so the rule's 0.3 is not fitted to these runs. "
+          + (f"Within 0.05 of it here: {', '.join(close)}; a curve just under it is classified by the other rules "
+             "(a U without a systematic rise reads as I, because rule I bounds the trend line, not the range)."
+             if close else "No curve here lies within 0.05 of it.") + "\n")
 
     # 4. speed
     w("## 4. Halving the platen speed (case 0)\n")

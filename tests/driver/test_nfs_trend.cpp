@@ -7,6 +7,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <numbers>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -91,4 +92,18 @@ TEST_CASE("trend rule on ideal shapes") {
   CHECK(classify_nfs_trend(b, {0.4, 0.6, 0.8, 0.97, 1.0, 0.98, 0.99}) == "IV");
   CHECK(classify_nfs_trend(b, {1.0, 0.8, 0.5, 0.4, 0.5, 0.8, 0.95}) == "V");
   CHECK_THROWS(classify_nfs_trend({0, 90}, {1, 2}));
+}
+
+TEST_CASE("trend rule: angles converted from radians are inside the windows' edges") {
+  using stratum::driver::classify_nfs_trend;
+  // A case file's "30 deg" reaches the rule as 30 * (pi/180) * (180/pi) = 29.999999999999996,
+  // which a bare >= 30 test put outside the 30-60 deg window of the U-shape test: this U, deepest
+  // at 30 deg, then read as fluctuating (I).
+  std::vector<double> b;
+  for (int k = 0; k <= 6; ++k)
+    b.push_back((15.0 * k * std::numbers::pi / 180.0) * (180.0 / std::numbers::pi));
+  REQUIRE(b[2] < 30.0); // the round-off this test is about
+  const std::vector<double> u{1.0, 0.95, 0.5, 0.9, 0.92, 0.97, 1.0};
+  CHECK(classify_nfs_trend(b, u) == "V");
+  CHECK(classify_nfs_trend({0, 15, 30, 45, 60, 75, 90}, u) == "V");
 }

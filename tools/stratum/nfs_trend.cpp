@@ -12,6 +12,10 @@ namespace stratum::driver {
 
 namespace {
 
+// Angles come from radians (30 deg -> 29.999999999999996): the windows' edges take a slack far
+// below any angle step, so an angle on an edge is inside as the rule's words say.
+constexpr double edge_slack_deg = 1e-6;
+
 std::vector<double> ranks(const std::vector<double>& v) {
   std::vector<std::size_t> idx(v.size());
   std::iota(idx.begin(), idx.end(), 0);
@@ -62,7 +66,7 @@ double window_slope(const std::vector<double>& x, const std::vector<double>& y, 
                     double hi) {
   double sx = 0, sy = 0, sxx = 0, sxy = 0, n = 0;
   for (std::size_t i = 0; i < x.size(); ++i) {
-    if (x[i] >= lo && x[i] <= hi) {
+    if (x[i] >= lo - edge_slack_deg && x[i] <= hi + edge_slack_deg) {
       sx += x[i];
       sy += y[i];
       sxx += x[i] * x[i];
@@ -114,15 +118,15 @@ std::string classify_nfs_trend(const std::vector<double>& beta_deg,
   double lo_sum = 0, hi_sum = 0, mid_min = std::numeric_limits<double>::infinity();
   int n_lo = 0, n_hi = 0;
   for (std::size_t i = 0; i < nfs.size(); ++i) {
-    if (beta_deg[i] <= 15.0) {
+    if (beta_deg[i] <= 15.0 + edge_slack_deg) {
       lo_sum += nfs[i];
       ++n_lo;
     }
-    if (beta_deg[i] >= 75.0) {
+    if (beta_deg[i] >= 75.0 - edge_slack_deg) {
       hi_sum += nfs[i];
       ++n_hi;
     }
-    if (beta_deg[i] >= 30.0 && beta_deg[i] <= 60.0) {
+    if (beta_deg[i] >= 30.0 - edge_slack_deg && beta_deg[i] <= 60.0 + edge_slack_deg) {
       mid_min = std::min(mid_min, nfs[i]);
     }
   }
