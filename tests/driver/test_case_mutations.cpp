@@ -562,7 +562,7 @@ std::string random_bytes(std::size_t n, std::uint32_t seed, bool with_nul) {
 // file gets so that every kind of damage is tried on every group of files while the test stays
 // short.
 void structural_variants(const Shipped& f, std::size_t i, std::vector<Variant>& out) {
-  auto add = [&](std::string category, std::string what, std::string text,
+  auto add = [&](std::string category, const std::string& what, std::string text,
                  std::vector<std::string> expect) {
     Variant v;
     v.category = std::move(category);
@@ -577,7 +577,7 @@ void structural_variants(const Shipped& f, std::size_t i, std::vector<Variant>& 
   std::size_t header = 0, string_line = 0;
   std::string header_name, string_key;
   for (std::size_t l = 0; l < lines.size(); ++l) {
-    if (!header && lines[l].rfind("[", 0) == 0) {
+    if (!header && lines[l].rfind('[', 0) == 0) {
       header = l + 1;
       header_name = lines[l].substr(1, lines[l].find(']') - 1);
     }
@@ -717,6 +717,7 @@ std::vector<Shipped> shipped_cases() {
   }
   std::sort(files.begin(), files.end());
   std::vector<Shipped> out;
+  out.reserve(files.size());
   for (const auto& p : files)
     out.push_back(load_shipped(p));
   return out;
@@ -785,8 +786,8 @@ std::vector<Variant> library_variants(const std::vector<Shipped>& files) {
     return {};
   };
   std::vector<Variant> out;
-  auto add = [&](std::string category, const std::string& rock, std::size_t i, std::string what,
-                 std::string library, std::vector<std::string> expect) {
+  auto add = [&](std::string category, const std::string& rock, std::size_t i,
+                 const std::string& what, std::string library, std::vector<std::string> expect) {
     Variant v;
     v.category = std::move(category);
     const std::string rel = case_of_rock(rock, i);
@@ -804,7 +805,10 @@ std::vector<Variant> library_variants(const std::vector<Shipped>& files) {
     by_sub[leaf.path.substr(rock.size() + 1)].push_back(&leaf);
   }
   std::size_t n = 0;
-  for (const auto& [sub, ls] : by_sub) {
+  for (const auto& entry : by_sub) {
+    // Named, not a structured binding: the message macro below captures it in a lambda.
+    const std::string& sub = entry.first;
+    const std::vector<const Leaf*>& ls = entry.second;
     const auto it = rock_keys().find(sub);
     REQUIRE_MESSAGE(it != rock_keys().end(), "no spec for rock key " << sub);
     const auto values = bad_values(it->second);
@@ -911,7 +915,7 @@ std::vector<Variant> base_variants(const std::vector<Shipped>& files) {
 // Bad --set overrides (the second way in): they must be checked like the file's own values.
 std::vector<Variant> override_variants(const std::vector<Shipped>& files) {
   std::vector<Variant> out;
-  auto add = [&](const std::string& rel, std::string set, std::vector<std::string> expect) {
+  auto add = [&](const std::string& rel, const std::string& set, std::vector<std::string> expect) {
     for (const auto& f : files) {
       if (f.rel != rel)
         continue;

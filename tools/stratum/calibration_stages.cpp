@@ -519,8 +519,6 @@ struct ParameterInfo {
 constexpr ParameterInfo kFjModulus{"flat_joint.effective_modulus", 1e9, "GPa"};
 constexpr ParameterInfo kSjStiffness{"smooth_joint.normal_stiffness", 1e9, "GPa/m"};
 constexpr ParameterInfo kFjStrength{"flat_joint.tensile_strength", 1e6, "MPa"};
-constexpr ParameterInfo kSjTensile{"smooth_joint.tensile_strength", 1e6, "MPa"};
-constexpr ParameterInfo kSjCohesion{"smooth_joint.cohesion", 1e6, "MPa"};
 
 // The calibration proper: stages, passes, checks.
 class Calibration {
