@@ -3,7 +3,7 @@
 #   tools/validate.sh [--full] [--out DIR] [--bin PATH/TO/stratum]
 # Default ("quick", what fits a shared 2-core machine): 25 mm discs and 25 x 50 mm UCS specimens with
 # the paper's particle size (R_min = 0.2 mm), seeds 1-4 for the Brazilian curves, one UCS specimen
-# per rock and angle. --full: the paper-size 50 mm discs, 50 x 100 mm UCS and 3 seeds (hours on 2
+# per rock and angle. --full: the paper-size 50 mm discs, 50 x 100 mm UCS and 3 seeds (an hour on 2
 # cores). Runs whose summary.json exists are not repeated (re-run to
 # resume); the report lists every figure measured so far, including misses.
 set -uo pipefail

@@ -365,7 +365,7 @@ def main():
       "The slate nu > 0.5 comes from the dilatant, weakly bonded slate matrix (phi_s = 0.3, g_ratio = 0.1).")
     w("- Sizes: the quick mode uses 25 mm discs (1818 grains) and 25 x 50 mm UCS specimens with the paper's grains; "
       "the paper-size figures of sections 4 and 5 come from validate.sh's 50 mm runs, and `tools/validate.sh --full` "
-      "runs every section at the paper's size (hours on this machine). Poisson's ratio is recomputed here from "
+      "runs every section at the paper's size (about an hour on this machine; its last report is docs/validation_full.md). Poisson's ratio is recomputed here from "
       "history.csv (lateral strain of the gauge grains on both faces).")
     w("- Where a 50 mm disc's time goes (section 5's run; `perf record`, docs/benchmarks.md): the loading is "
       "about 60,600 steps at 0.05 m/s per platen and the default timestep safety factor 1.13 (84,815 at 0.8 "
