@@ -244,10 +244,7 @@ CalibrationInputs read_calibration_inputs(Case& c) {
   in.uniaxial.genesis_keys = read_specimen_packing(c, ug, density, genesis_modulus);
   ug.width = c.quantity("uniaxial.width", Dim::length, 50e-3, Range::positive());
   ug.height = c.quantity("uniaxial.height", Dim::length, 100e-3, Range::positive());
-  if (ug.height < ug.width) // the smaller side decides, and the error names it
-    check_grains_fit(c, "uniaxial.height", ug.height, ug, "the specimen height");
-  else
-    check_grains_fit(c, "uniaxial.width", ug.width, ug, "the specimen width");
+  check_rectangle_fits(c, "uniaxial.width", "uniaxial.height", ug);
   in.uniaxial.seeds = read_seeds(c, "uniaxial.seeds");
   // Loading defaults of scenario_ucs.cpp.
   auto& ul = in.uniaxial.loading;

@@ -203,12 +203,18 @@ void check_particle_count(Case& c, const dem::GenesisParameters& g, const std::s
 
 void check_grains_fit(Case& c, const std::string& key, double size, const dem::GenesisParameters& g,
                       const std::string& what) {
-  if (size < 10.0 * g.max_radius()) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%.4g m", 10.0 * g.max_radius());
-    c.fail(key, what + " must be at least 10 R_max = " + buf +
+  if (size < 10.0 * g.max_radius())
+    c.fail(key, what + " must be at least 10 R_max = " +
+                    format_quantity(10.0 * g.max_radius(), Dim::length) +
                     " so that it holds more than a few particles");
-  }
+}
+
+void check_rectangle_fits(Case& c, const std::string& width_key, const std::string& height_key,
+                          const dem::GenesisParameters& g) {
+  if (g.height < g.width)
+    check_grains_fit(c, height_key, g.height, g, "the specimen height");
+  else
+    check_grains_fit(c, width_key, g.width, g, "the specimen width");
 }
 
 void check_distinct_specimens(Case& c, const std::vector<double>& angles,

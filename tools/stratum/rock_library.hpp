@@ -80,6 +80,11 @@ inline constexpr double max_specimen_particles = 1e7;
 void check_grains_fit(Case& c, const std::string& key, double size, const dem::GenesisParameters& g,
                       const std::string& what);
 
+/// check_grains_fit for a rectangular specimen (g.width x g.height): the smaller side decides, and
+/// the error names its key (`width_key` or `height_key`).
+void check_rectangle_fits(Case& c, const std::string& width_key, const std::string& height_key,
+                          const dem::GenesisParameters& g);
+
 /// Rejects a packing that would hold more than max_specimen_particles (estimated as genesis sizes
 /// it: solid area / mean particle area), naming `size_key` with the estimate; genesis would
 /// otherwise exhaust memory after the output directory exists. Call after the keys are read.

@@ -78,11 +78,7 @@ UcsInputs read_inputs(Case& c) {
   g.height = c.quantity("specimen.height", Dim::length, 100e-3, Range::positive());
   in.genesis_keys =
       read_specimen_packing(c, g, in.rock.density, in.rock.particle_contact.effective_modulus);
-  // The smaller side decides, and the error names it.
-  if (g.height < g.width)
-    check_grains_fit(c, "specimen.height", g.height, g, "the specimen height");
-  else
-    check_grains_fit(c, "specimen.width", g.width, g, "the specimen width");
+  check_rectangle_fits(c, "specimen.width", "specimen.height", g);
   check_particle_count(c, g, "specimen.width");
   in.weak_planes = c.boolean("specimen.weak_planes", true);
   in.joint_offset = c.quantity("specimen.joint_offset", Dim::length, 0.0);
