@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Issue 4 acceptance runs, then docs/validation.md from their summaries (one command):
+# Issue 4 acceptance runs, then docs/validation.md (--full: docs/validation_full.md) from their
+# summaries (one command):
 #   tools/validate.sh [--full] [--out DIR] [--bin PATH/TO/stratum]
 # Default ("quick", what fits a shared 2-core machine): 25 mm discs and 25 x 50 mm UCS specimens with
 # the paper's particle size (R_min = 0.2 mm), seeds 1-4 for the Brazilian curves, one UCS specimen
@@ -75,4 +76,7 @@ run perf_curve50 "$B/basic.toml" --set "test.seeds=[1]" --set output.vtk=false
 speed50=(--set 'test.seeds=[1,2,3,4,5,6,7,8,9,10,11,12,13,14,15,16]' --set 'test.angles=["90 deg"]' --set output.vtk=false)
 run speed50_ref "$B/basic.toml" "${speed50[@]}"
 run speed50_half_speed "$B/basic.toml" "${speed50[@]}" --set 'loading.platen_velocity="0.025 m/s"'
-/usr/bin/python3 "$root/tools/validation_report.py" "$out" "$root/docs/validation.md" $([ $full = 1 ] && echo --full)
+# The quick report is docs/validation.md, the full one docs/validation_full.md (neither replaces the other).
+doc="$root/docs/validation.md"
+[ $full = 1 ] && doc="$root/docs/validation_full.md"
+/usr/bin/python3 "$root/tools/validation_report.py" "$out" "$doc" $([ $full = 1 ] && echo --full)
