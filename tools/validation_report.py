@@ -103,6 +103,25 @@ def round_trip_of(out, name):
     return f"; cross-core round trip {v[1]:.0f} ns before it" if v and v[1] is not None else ""
 
 
+def u_depth(beta_deg, nfs):
+    """The trend rule's U-shape measure (tools/stratum/nfs_trend.cpp rule 1: V above 0.3): the
+    lowest NFS at 30-60 deg below the smaller of the means at beta <= 15 and beta >= 75 deg, with
+    the rule's edge slack (angles come from radians: 30 deg -> 29.999999999999996)."""
+    e = 1e-6
+    lo = [x for a, x in zip(beta_deg, nfs) if a <= 15 + e]
+    hi = [x for a, x in zip(beta_deg, nfs) if a >= 75 - e]
+    mid = [x for a, x in zip(beta_deg, nfs) if 30 - e <= a <= 60 + e]
+    return min(sum(lo) / len(lo), sum(hi) / len(hi)) - min(mid) if lo and hi and mid else float("nan")
+
+
+def standard_error(values):
+    """Standard error of the mean of `values` (0 for fewer than two)."""
+    if len(values) < 2:
+        return 0.0
+    m = sum(values) / len(values)
+    return (sum((v - m) ** 2 for v in values) / (len(values) - 1) / len(values)) ** 0.5
+
+
 def pct(x):
     return f"{100.0 * x:+.1f} %"
 
@@ -175,6 +194,7 @@ def main():
     w("## 3. Table 5 rocks: E0 / E90 (UCS, E50) against the paper's numerical Table 4, NFS trend and RMS against Table 1\n")
     w("| rock | E0 [GPa] | paper E0 | diff | E90 [GPa] | paper E90 | diff | nu(0) | trend | paper trend | NFS RMS vs Table 1 |")
     w("|---|---|---|---|---|---|---|---|---|---|---|")
+    nfs_rows, near = [], []
     for r in ("poster_sandstone", "leubsdorfer_gneiss", "phyllite", "boryeong_shale", "slate"):
         u = load(out, "ucs_" + r)
         n = load(out, "nfs_" + r)
@@ -194,33 +214,22 @@ def main():
         if n:
             cells += [n["trend"], n.get("paper_trend", "-"),
                       f"{n['nfs_rms_vs_table1']:.3f}" if "nfs_rms_vs_table1" in n else "no Table 1 row"]
+            depth = u_depth(n["angles_deg"], n["nfs"])
+            nfs_rows.append(f"| {r} | {n['trend']} | {n.get('paper_trend', '-')} | "
+                            f"{' '.join(f'{x:.2f}' for x in n['nfs'])} | {depth:.3f} | {' '.join(n['pattern'])} |")
+            near.append((r, depth))
         else:
             cells += ["not run", "-", "-"]
         w("| " + " | ".join(cells) + " |")
     w("\nTarget: |diff| < 15 % for sandstone, phyllite, shale and slate; the gneiss row of Table 5 looks "
       "inconsistent (spec dem.md §0.3 item 4) and is reported anyway. Fig. 13 trends: I sandstone, II gneiss, "
       "III phyllite, IV shale, V slate.\n")
-    # The curves behind the trend column, with the U-shape measure of the trend rule
-    # (tools/stratum/nfs_trend.hpp rule 1: V when the lowest NFS at 30-60 deg lies more than 0.3
-    # below the means at both ends), so that a reader sees how near a curve is to another class.
-    rows, near = [], []
-    for r in ("poster_sandstone", "leubsdorfer_gneiss", "phyllite", "boryeong_shale", "slate"):
-        n = load(out, "nfs_" + r)
-        if not n:
-            continue
-        b, v = n["angles_deg"], n["nfs"]
-        e = 1e-6  # the rule's edge slack: angles come from radians (30 deg -> 29.999999999999996)
-        lo = [x for a, x in zip(b, v) if a <= 15 + e]
-        hi = [x for a, x in zip(b, v) if a >= 75 - e]
-        mid = [x for a, x in zip(b, v) if 30 - e <= a <= 60 + e]
-        depth = min(sum(lo) / len(lo), sum(hi) / len(hi)) - min(mid) if lo and hi and mid else float("nan")
-        rows.append(f"| {r} | {n['trend']} | {n.get('paper_trend', '-')} | {' '.join(f'{x:.2f}' for x in v)} | "
-                    f"{depth:.3f} | {' '.join(n['pattern'])} |")
-        near.append((r, depth))
-    if rows:
+    # The curves behind the trend column, with the U-shape measure of the trend rule, so that a
+    # reader sees how near a curve is to another class.
+    if nfs_rows:
         w("| rock | trend | paper trend | NFS by angle (0-90 deg) | U depth (rule: V above 0.3) | patterns |")
         w("|---|---|---|---|---|---|")
-        for row in rows:
+        for row in nfs_rows:
             w(row)
         close = [f"{r} ({d:.3f})" for r, d in near if abs(d - 0.3) < 0.05]
         w("\nThe U depth is min(mean NFS at beta <= 15, mean at beta >= 75) - min NFS at 30-60 deg. On Table 1 the one V "
@@ -252,10 +261,7 @@ def main():
             w(f"| {beta:g} | {ma * 1e-6:.3f} ({a['sigma_t_sd_Pa'][k] * 1e-6:.3f}) | {mb * 1e-6:.3f} "
               f"({b['sigma_t_sd_Pa'][k] * 1e-6:.3f}) | {pct(ch)} | {discs} |")
         changes = [c for cs in per_disc.values() for c in cs]
-        sem = 0.0
-        if len(changes) > 1:
-            mean_c = sum(changes) / len(changes)
-            sem = (sum((c - mean_c) ** 2 for c in changes) / (len(changes) - 1) / len(changes)) ** 0.5
+        sem = standard_error(changes)
         w(f"\nLargest change of a seed mean: {100 * worst:.1f} % (target < 3 %: {'met' if worst < 0.03 else 'MISSED'}); "
           f"steps {a['steps']} at v, {b['steps']} at v/2. A single disc's change is larger than the criterion and "
           "of either sign (its crack path differs between the two runs), so the criterion is read on seed means; "
@@ -276,10 +282,7 @@ def main():
         at_half = " ".join(f"{db[k]['sigma_t_Pa'] * 1e-6:.3f}" for k in seeds)
         changes = [(db[k]["sigma_t_Pa"] - da[k]["sigma_t_Pa"]) / da[k]["sigma_t_Pa"] for k in seeds]
         discs = " ".join(pct(c) for c in changes)
-        sem = 0.0
-        if len(changes) > 1:
-            mean_c = sum(changes) / len(changes)
-            sem = (sum((c - mean_c) ** 2 for c in changes) / (len(changes) - 1) / len(changes)) ** 0.5
+        sem = standard_error(changes)
         first_four = ""
         if len(seeds) > 4:
             # The four-seed figure of earlier reports, to show how far a small seed set moves it.
