@@ -88,8 +88,11 @@ PairKinematics kinematics_of(const RockSimulation& sim, std::uint32_t id1, std::
 
 } // namespace
 
-InstallationCounts install_flat_joints(RockSimulation& sim, const FlatJointInstallation& inst) {
+InstallationCounts install_flat_joints(RockSimulation& sim, const FlatJointInstallation& inst,
+                                       const std::vector<JointSet>& leave_joint_pairs) {
   inst.validate();
+  for (const JointSet& s : leave_joint_pairs)
+    s.validate();
   const std::vector<InstallationPair> pairs =
       find_installation_pairs(sim.particles(), inst.gap_ratio);
   InstallationCounts counts;
@@ -126,6 +129,15 @@ InstallationCounts install_flat_joints(RockSimulation& sim, const FlatJointInsta
     const double sc =
         positive_gaussian(strength_rng, inst.tensile_strength_mean, inst.tensile_strength_sd);
     const double coh = positive_gaussian(strength_rng, inst.cohesion_mean, inst.cohesion_sd);
+    if (!leave_joint_pairs.empty()) {
+      const ParticleStore& p = sim.particles();
+      const std::uint32_t a = p.index_of(pairs[k].id1), b = p.index_of(pairs[k].id2);
+      if (find_joint_crossing(leave_joint_pairs, p.x[a], p.y[a], p.x[b], p.y[b])) {
+        --counts.n_flat_joints; // a joint pair: its draws are made, its FJ is not installed
+        counts.n_touching -= pairs[k].gap <= 0.0 ? 1 : 0;
+        continue;
+      }
+    }
     const bool gapped = pairs[k].gap > 0.0;
     FlatJointType type = FlatJointType::bonded;
     if (gapped && !inst.bond_gapped_pairs) {

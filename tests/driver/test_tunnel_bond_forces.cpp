@@ -200,3 +200,74 @@ TEST_CASE("count_overstressed_smooth_joints: the joints that break when they inh
   CHECK(n_t == o.n_tension);
   CHECK(n_s == o.n_shear);
 }
+
+// The tunnel's stress.bonding = "matrix_first" installs the flat joints first and leaves the pairs
+// across the layers as they are (their linear contacts), to bond them as smooth joints later. The
+// flat joints it installs must be those of the one-step installation (install_flat_joints, then
+// install_smooth_joints replacing the FJs on the layer pairs): same pairs, types and strengths,
+// and the same B/G/S counts, so the rock's matrix does not depend on the bonding order.
+TEST_CASE("install_flat_joints leaving the joint pairs: the matrix of the one-step installation") {
+  JointSet js;
+  js.angle = 0.5;
+  js.spacing = 0.08;
+  FlatJointInstallation inst;
+  inst.tensile_strength_sd = inst.cohesion_sd = 10e6; // strengths differ from pair to pair
+  auto one_step = loaded_assembly();
+  InstallationCounts c1 = install_flat_joints(*one_step, inst);
+  install_smooth_joints(*one_step, {js}, inst.gap_ratio, c1);
+  REQUIRE(c1.n_smooth_joints > 20);
+
+  auto staged = loaded_assembly();
+  const LinearContactForces lin_before = record_linear_contact_forces(*staged);
+  const InstallationCounts c2 = install_flat_joints(*staged, inst, {js});
+  CHECK(c2.n_flat_joints == c1.n_flat_joints);
+  CHECK(c2.n_bonded == c1.n_bonded);
+  CHECK(c2.n_gapped == c1.n_gapped);
+  CHECK(c2.n_slit == c1.n_slit);
+  CHECK(staged->batch<SmoothJointBatch>().pairs.size() == 0);
+
+  const auto& f1 = one_step->batch<FlatJointBatch>();
+  const auto& f2 = staged->batch<FlatJointBatch>();
+  constexpr std::uint32_t fj_index = RockSimulation::batch_index<FlatJointBatch>();
+  // Live FJ slots of a simulation (a replaced contact's slot is freed at the next step).
+  auto is_live = [](const RockSimulation& sim, const FlatJointBatch& b, std::size_t k) {
+    const PairSlot* s = sim.registry().find(b.pairs.key(k));
+    return s != nullptr && s->batch == fj_index && s->slot == k;
+  };
+  std::size_t n_live1 = 0, n_live2 = 0, n_same = 0;
+  for (std::size_t k = 0; k < f2.pairs.size(); ++k)
+    n_live2 += is_live(*staged, f2, k) ? 1 : 0;
+  for (std::size_t k = 0; k < f1.pairs.size(); ++k) {
+    if (!is_live(*one_step, f1, k))
+      continue;
+    ++n_live1;
+    const PairSlot* s = staged->registry().find(f1.pairs.key(k));
+    REQUIRE(s != nullptr);
+    REQUIRE(s->batch == fj_index);
+    n_same += f2.model.type(s->slot) == f1.model.type(k) &&
+                      f2.model.tensile_strength(s->slot) == f1.model.tensile_strength(k) &&
+                      f2.model.cohesion(s->slot) == f1.model.cohesion(k)
+                  ? 1
+                  : 0;
+  }
+  CHECK(n_live1 == c1.n_flat_joints);
+  CHECK(n_live2 == n_live1);
+  CHECK(n_same == n_live1);
+  // The layer pairs that touched keep their linear contacts (and forces) until the joints go in.
+  const auto& sj1 = one_step->batch<SmoothJointBatch>();
+  std::size_t n_linear = 0, n_touching_joint_pairs = 0;
+  for (std::size_t k = 0; k < sj1.pairs.size(); ++k) {
+    if (lin_before.by_pair.count(sj1.pairs.key(k)) == 0)
+      continue;
+    ++n_touching_joint_pairs;
+    const PairSlot* s = staged->registry().find(sj1.pairs.key(k));
+    n_linear += s != nullptr && s->batch == 0 ? 1 : 0;
+  }
+  CHECK(n_touching_joint_pairs > 10);
+  CHECK(n_linear == n_touching_joint_pairs);
+  // Bonding them now gives the one-step installation's counts.
+  InstallationCounts c3 = c2;
+  install_smooth_joints(*staged, {js}, inst.gap_ratio, c3);
+  CHECK(c3.n_smooth_joints == c1.n_smooth_joints);
+  CHECK(c3.n_bonded == c1.n_bonded);
+}

@@ -4,11 +4,12 @@
 // equilibrium within 10 min; at lambda = 1 the damaged zone's principal axis within 15 deg of the
 // layer normal for theta = 0, 45, 90; homogeneous rock at lambda = 0.5 and 2 damaged along the
 // minor principal stress direction; layered rock (theta = 45) at lambda != 1 between the two.
-// Seven cases of 4-8 min of CPU each (docs/tunnel_validation.md §9: a 5 m tunnel in a 12 m
-// region, the defaults of the installation study §6, Table 5's joint stiffness, vessel genesis,
-// bonds calmed and the joints' load transferred). With the former 3 m tunnel in 10 m (§6.3, §7)
-// homogeneous rock broke 4-22 times and missed; before the installation study (scaled joints,
-// box packing, §2) theta = 0 and 90 deg missed the 15 deg with a few tens of cracks at lambda = 1.
+// Seven cases of 3-7 min of CPU each (docs/tunnel_validation.md §9: a 5 m tunnel in a 12 m
+// region, Table 5's joint stiffness, vessel genesis, bonds calmed; layered rock bonds its matrix at
+// the mean stress and its joints at the in-situ stress, §17). With the former 3 m tunnel in 10 m
+// (§6.3, §7) homogeneous rock broke 4-22 times and missed; before the installation study (scaled
+// joints, box packing, §2) theta = 0 and 90 deg missed the 15 deg with a few tens of cracks at
+// lambda = 1.
 #include "scenario_test_util.hpp"
 
 #include <doctest/doctest.h>
@@ -40,19 +41,25 @@ CaseResult run_case(const std::string& name) {
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   const std::string s = read_text(dir / "out" / "summary.json");
-  // Issue 6 step 3: installation cracks ~0 (bonds at the in-situ stress, docs/tunnel_validation.md
-  // §6: lambda = 1 0.04 % of the bonds, 0.4-0.5 % of the smooth joints; theta = 45, lambda != 1
-  // 0.3 % of the bonds, 3.6-3.7 % of the joints; 3.3 % of the bonds with bonds at the seating
-  // stress, 2.3 % with the joints' load dropped at bonding). Also printed by stage:
-  // bond_step tells the servo loading from the hold after the bonding.
+  // Issue 6 step 3: installation cracks ~0. Layered rock (stress.bonding = "matrix_first",
+  // docs/tunnel_validation.md §17): 0 at lambda = 1, 14 and 13 of 5,350 smooth joints (0.26 %) at
+  // lambda = 0.5 and 2, against 11-18 and 181-184 (3.4 %) with every bond installed at the in-situ
+  // stress (§9); so under 1 % of the joints, which the former procedure missed at lambda != 1.
+  // Homogeneous rock ("in_situ"): 0 of 60,000 bonds (§9); under 0.1 % of them. Also printed by
+  // stage: bond_step tells the servo loading from the hold after the bonding.
   const double bonds = json_number(s, "n_flat_joints") + json_number(s, "n_smooth_joints");
+  const double joints = json_number(s, "n_smooth_joints");
   std::cout << name << ": damage axis " << json_number(s, "damage_orientation_deg")
             << " deg, installation cracks " << json_number(s, "install_cracks") << " of " << bonds
-            << " bonds (" << json_number(s, "install_cracks_before_bonding")
+            << " bonds, " << joints << " of them smooth joints ("
+            << json_number(s, "install_cracks_before_bonding")
             << " before bonding), cracks after excavation "
             << json_number(s, "n_cracks_after_excavation") << ", wall " << json_number(s, "wall_s")
             << " s\n";
-  CHECK(json_number(s, "install_cracks") < 0.01 * bonds);
+  if (joints > 0.0)
+    CHECK(json_number(s, "install_cracks") < 0.01 * joints);
+  else
+    CHECK(json_number(s, "install_cracks") < 0.001 * bonds);
   // An axis needs a damaged zone: §5 measured bootstrap spreads of 18-42 deg for the 24-25
   // scattered cracks of theta = 0, 90 and 4-9 deg for zones of 100+, so fewer than 30 do not show
   // an axis (measured §6.3: homogeneous rock at lambda = 0.5 broke 4 times around the former 3 m

@@ -1,7 +1,8 @@
 // ctest-labels: integration
 // Checkpoint and restart of the tunnel scenario (issue 7 "Checkpoints", test 2 "restart
 // equivalence"; tunnel_checkpoint.hpp): a tiny tunnel run straight against the same run stopped at
-// a DEM step inside each stage (servo installation, bond hold, coupled equilibrium, excavation),
+// a DEM step inside each stage (servo installation before and after the flat joints' bonding,
+// bond hold, coupled equilibrium, excavation),
 // as SIGINT would stop it, and continued with --restart; summary.json (but its wall-clock
 // fields), damage_by_sector.csv and every VTK file (particles, contacts, cracks, walls, grid,
 // interface: the full final state) must be identical byte for byte. A checkpoint written by
@@ -162,20 +163,26 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 struct StageStop {
   const char* phase;
   std::int64_t step;
+  const char* name; ///< of the stop's output directory
 };
-std::array<StageStop, 4> stage_stops(const std::string& s) {
+// Layered rock bonds its flat joints at the mean stress first (stress.bonding = "matrix_first"):
+// the installation stage has a stop before that bonding and one in the deviator loading after it.
+std::vector<StageStop> stage_stops(const std::string& s) {
   const auto hold = static_cast<std::int64_t>(json_number(s, "bond_hold_steps"));
   const auto install = static_cast<std::int64_t>(json_number(s, "install_steps")) - hold;
+  const auto matrix = static_cast<std::int64_t>(json_number(s, "matrix_bond_install_step"));
   const auto coupled = static_cast<std::int64_t>(json_number(s, "coupled_equilibrium_cycles"));
   const auto excavation = static_cast<std::int64_t>(json_number(s, "excavation_cycles"));
-  REQUIRE(install > 200);
+  REQUIRE(matrix > 200);
+  REQUIRE(install - matrix > 200);
   REQUIRE(hold > 200);
   REQUIRE(coupled > 200);
   REQUIRE(excavation > 2000);
-  return {{{"installation", install / 2},
-           {"bond_hold", install + hold / 2},
-           {"coupled_equilibrium", install + hold + coupled / 2},
-           {"excavation", install + hold + coupled + excavation / 2}}};
+  return {{"installation", matrix / 2, "installation"},
+          {"installation", (matrix + install) / 2, "matrix_bonded"},
+          {"bond_hold", install + hold / 2, "bond_hold"},
+          {"coupled_equilibrium", install + hold + coupled / 2, "coupled_equilibrium"},
+          {"excavation", install + hold + coupled + excavation / 2, "excavation"}};
 }
 
 } // namespace
@@ -192,7 +199,7 @@ TEST_CASE("tunnel restart: stopped in any stage and restarted, the outputs equal
   REQUIRE(json_number(s, "n_cracks_after_excavation") > 0);
   const auto stops = stage_stops(s);
   for (const auto& stop : stops) {
-    const fs::path out = dir / stop.phase;
+    const fs::path out = dir / stop.name;
     t0 = std::chrono::steady_clock::now();
     REQUIRE(run_tunnel(out, {stop.step}) == 130); // as after SIGINT
     const double wall_stop = seconds_since(t0);
@@ -204,7 +211,7 @@ TEST_CASE("tunnel restart: stopped in any stage and restarted, the outputs equal
     CHECK(c.ints("state/core/step").at(0) == stop.step);
     const auto ck_kb = static_cast<double>(fs::file_size(ck)) / 1024.0;
 
-    if (std::string(stop.phase) == "installation") {
+    if (std::string(stop.name) == "installation") {
       // A damaged or foreign state file: refused, naming it, before any work.
       const std::string good = read_text(ck);
       auto refusal = [&] {
@@ -258,11 +265,12 @@ TEST_CASE("tunnel restart: stopped in any stage and restarted, the outputs equal
     const double wall_resume = seconds_since(t0);
     CHECK_FALSE(fs::exists(ck));
     const std::string diff = differences(dir / "straight", out);
-    CHECK_MESSAGE(diff.empty(), std::string(stop.phase) << ": " << diff);
-    std::printf("tunnel restart: stop in %s at DEM step %lld (checkpoint %.0f kB): %.1f s to the "
-                "stop + %.1f s resumed, straight %.1f s\n",
-                stop.phase, static_cast<long long>(stop.step), ck_kb, wall_stop, wall_resume,
-                wall_straight);
+    CHECK_MESSAGE(diff.empty(), std::string(stop.name) << ": " << diff);
+    std::printf(
+        "tunnel restart: stop in %s (%s) at DEM step %lld (checkpoint %.0f kB): %.1f s to the "
+        "stop + %.1f s resumed, straight %.1f s\n",
+        stop.phase, stop.name, static_cast<long long>(stop.step), ck_kb, wall_stop, wall_resume,
+        wall_straight);
   }
   CHECK(run_stratum("run --help").output.find("--allow-other-version") != std::string::npos);
 }
@@ -277,7 +285,7 @@ TEST_CASE("tunnel restart: the ring region, stopped in any stage and restarted, 
   REQUIRE(s.find("\"region_shape\": \"ring\"") != std::string::npos);
   const auto stops = stage_stops(s);
   for (const auto& stop : stops) {
-    const fs::path out = dir / stop.phase;
+    const fs::path out = dir / stop.name;
     Options o = straight;
     o.stop_at_step = stop.step;
     REQUIRE(run_tunnel(out, o) == 130);
@@ -288,7 +296,7 @@ TEST_CASE("tunnel restart: the ring region, stopped in any stage and restarted, 
     o.stop_at_step = -1, o.restart = true;
     REQUIRE(run_tunnel(out, o) == 0);
     const std::string diff = differences(dir / "straight", out);
-    CHECK_MESSAGE(diff.empty(), std::string(stop.phase) << ": " << diff);
+    CHECK_MESSAGE(diff.empty(), std::string(stop.name) << ": " << diff);
   }
 }
 

@@ -13,11 +13,13 @@
 //     installation study);
 //  2. in-situ stress by the interface segments acting as a servo-controlled box (BoxServo, targets
 //     ramped together, spec §5.2), or for the ring as an affinely stretched circle (RingServo);
-//     bonds installed once the stress is reached (stress.bonding =
-//     "in_situ", default) or on the packing before loading ("seating"), in a calmed assembly;
-//     at the in-situ stress the flat joints take over their contact's force and the smooth joints
-//     their contact's load gradually (stress.bond_forces = "transfer", default; see
-//     `bond_in_situ`); cracks of this stage are counted, by type and near the walls (must be ~0);
+//     bonds installed in a calmed assembly: for layered rock (stress.bonding = "matrix_first",
+//     its default) the flat joints at the mean in-situ stress, the layer contacts then unbonded
+//     smooth joints while the deviator is loaded, the smooth joints bonded at the in-situ stress;
+//     for homogeneous rock ("in_situ", its default) every bond once the stress is reached; or
+//     every bond on the packing before loading ("seating"). At the bonding the flat joints take
+//     over their contact's force and the smooth joints their contact's load (see `bond_in_situ`);
+//     cracks of this stage are counted, by type and near the walls (must be ~0);
 //  3. the grid built on the post-installation box or ellipse (spec §5.3, §4.5 item 5), with the
 //     in-situ stress, outer boundary fixed; particles calmed once; coupled equilibrium;
 //  4. excavation of a circular tunnel: the core particles' contacts are removed and the core
@@ -104,7 +106,9 @@ struct TunnelInputs {
   double layer_spacing = 0.6;       ///< L [m]
   double sigma_x = 20e6, sigma_y = 20e6;
   std::int64_t install_ramp_steps = 4000, install_max_steps = 40000;
-  std::string bonding = "in_situ"; ///< bonds installed at "seating" stress or at the "in_situ" one
+  /// bonds installed at "seating" stress, at the "in_situ" one, or "matrix_first": the flat
+  /// joints at the mean in-situ stress, the smooth joints at the in-situ stress
+  std::string bonding = "matrix_first"; ///< layered rock's default ("in_situ" homogeneous)
   /// stress.bond_forces (bonds installed at the in-situ stress): "transfer" (FJs take over their
   /// contact's force, SJs start stress-free and the force their contacts carried is applied to
   /// the particles and reduced to zero over bond_transfer_steps), "inherit" (SJs too take over
@@ -113,10 +117,11 @@ struct TunnelInputs {
   std::int64_t bond_transfer_steps = 5000; ///< stress.bond_transfer_steps ("transfer")
   bool bond_calm = true; ///< stress.bond_calm: velocities zeroed when the bonds go in
   /// stress.layer_contacts (bonds at the in-situ stress, layered rock): the law of the contacts
-  /// across the layers while the unbonded packing is loaded: "linear" (as the matrix) or
-  /// "smooth_joint" (unbonded smooth joints, dem::install_unbonded_smooth_joints; the bonded SJs
-  /// take over their closure and shear at the bonding)
-  std::string layer_contacts = "linear";
+  /// across the layers until the smooth joints are bonded: "linear" (as the matrix; default with
+  /// "in_situ") or "smooth_joint" (unbonded smooth joints, dem::install_unbonded_smooth_joints,
+  /// from the start of the loading with "in_situ", from the flat joints' bonding with
+  /// "matrix_first", its default; the bonded SJs take over their closure and shear)
+  std::string layer_contacts = "smooth_joint";
   double install_tolerance = 0.01;
   double max_wall_velocity = 0.2;
   double grid_size = 80.0;
@@ -174,11 +179,17 @@ TunnelInputs read_inputs(Case& c) {
   in.sigma_x = c.quantity("stress.sigma_x", Dim::stress, 20e6, Range::positive());
   in.sigma_y = c.quantity("stress.sigma_y", Dim::stress, 20e6, Range::positive());
   in.install_ramp_steps = c.integer("stress.ramp_steps", 4000, 1, 100'000'000);
-  in.bonding = c.string("stress.bonding", "in_situ", {"in_situ", "seating"});
+  // Layered rock bonds its matrix first (docs/tunnel_validation.md §17: 0 and 13-14 installation
+  // cracks at λ = 1 and λ != 1 against 11-18 and 181-184 with "in_situ"); homogeneous rock has no
+  // joint to protect and breaks nothing with "in_situ" (§9), which it keeps.
+  in.bonding = c.string("stress.bonding", in.layered ? "matrix_first" : "in_situ",
+                        {"in_situ", "seating", "matrix_first"});
   in.bond_forces = c.string("stress.bond_forces", "transfer", {"transfer", "inherit", "zero"});
   in.bond_transfer_steps = c.integer("stress.bond_transfer_steps", 5000, 1, 100'000'000);
   in.bond_calm = c.boolean("stress.bond_calm", true);
-  in.layer_contacts = c.string("stress.layer_contacts", "linear", {"linear", "smooth_joint"});
+  in.layer_contacts =
+      c.string("stress.layer_contacts", in.bonding == "matrix_first" ? "smooth_joint" : "linear",
+               {"linear", "smooth_joint"});
   if (in.bonding == "seating")
     for (const char* k : {"stress.bond_forces", "stress.bond_transfer_steps", "stress.bond_calm",
                           "stress.layer_contacts"})
@@ -186,7 +197,7 @@ TunnelInputs read_inputs(Case& c) {
         c.fail(k, "applies to bonds installed at the in-situ stress (stress.bonding = "
                   "\"in_situ\"); the seating bonds are installed on the packing at rest");
   in.install_max_steps = c.integer("stress.max_steps", 40000, 1, 100'000'000);
-  if (in.bonding == "in_situ" && in.bond_forces == "transfer" &&
+  if (in.bonding != "seating" && in.bond_forces == "transfer" &&
       !(in.bond_transfer_steps < in.install_max_steps))
     c.fail("stress.bond_transfer_steps",
            "the transfer must end within the hold after the bonding (< stress.max_steps = " +
@@ -430,10 +441,10 @@ int run(Case& c, const RunOptions& options) {
   // (issue 6, θ = 45°, λ = 1, scaled joints, box packing): 98-177 smooth-joint breaks whatever
   // the loading rate (a 10x slower servo breaks as many): the load a random packing's force chains
   // put on the weak layer bonds (σ_c = 5 MPa, [P] Table 5) under 20 MPa, not dynamic overshoot.
-  // "in_situ" (default, PFC practice for excavation models): the unbonded packing (linear
-  // contacts) is servoed to the in-situ stress, calmed (stress.bond_calm: the box packing's
-  // rattlers moved at up to 0.4 m/s, and a gapped joint bonded to one opened its 0.83 µm in one
-  // step) and bonded there. What the bonds start with (stress.bond_forces):
+  // "in_situ" (homogeneous rock's default, PFC practice for excavation models): the unbonded
+  // packing (linear contacts) is servoed to the in-situ stress, calmed (stress.bond_calm: the box
+  // packing's rattlers moved at up to 0.4 m/s, and a gapped joint bonded to one opened its 0.83 µm
+  // in one step) and bonded there. What the bonds start with (stress.bond_forces):
   //  - "zero": FJs the overlap force (reference gap option A, spec dem.md §3.2) but no shear, SJs
   //    stress-free (δ_n = 0): every layer contact's force and all the contact shear vanish at
   //    once, and the stiff unscaled joints break in the ~50 steps that follow (27-30 % of them at
@@ -450,7 +461,26 @@ int run(Case& c, const RunOptions& options) {
   // The joints are breakable throughout, and the breaks of this stage are the installation
   // cracks. Measured (5.8 cm, θ = 0°, unscaled, vessel genesis): 14 (transfer), 53 (inherit)
   // of 3,815 SJs; box packing, transfer: 176 (docs/tunnel_validation.md §6).
-  const bool bond_in_situ = in.bonding == "in_situ";
+  // "matrix_first" (layered rock's default): the unbonded packing is servoed to the mean in-situ
+  // stress p = (σx + σy) / 2 in both directions, where the flat joints are bonded (they take over
+  // their contacts' forces) and the contacts across the layers become unbonded smooth joints
+  // (stress.layer_contacts = "smooth_joint", its default here; "linear" keeps them linear
+  // contacts); the servo then ramps the targets to (σx, σy) with the bonded matrix carrying the
+  // deviator, and the smooth joints are bonded there (they take over the unbonded joints' closure
+  // and shear; linear layer contacts hand over as stress.bond_forces says). Why: with "in_situ",
+  // the layer contacts of the unbonded packing carry forces along their branch vectors, which,
+  // resolved on the layer plane, exceed the bonded joint's shear strength (c_b = 30 MPa, φ_b = 0)
+  // at the oblique contacts of the force chains: 335 of 3,959 loaded joints at θ = 45°, λ = 0.5,
+  // and they break (docs/tunnel_validation.md §8.2). Here the layer contacts obey the joint's own
+  // residual law while the deviator is loaded (Coulomb sliding along the plane at μ_sj, no
+  // tension), so each joint starts bonded in a state its law admits, and the bonded matrix keeps
+  // the slabs from creeping along the sliding layers (which made "in_situ" with unbonded layer
+  // joints worse, §8.2). Strengths and stiffnesses are the paper's, every bond is breakable from
+  // its installation on, and every break of these stages is an installation crack. Measured
+  // (θ = 45°, 5.8 cm; §17): 0 installation cracks at λ = 1 (18 with "in_situ"), 14 and 13 at λ =
+  // 0.5 and 2 (184, 181); with linear layer contacts 146 at λ = 0.5.
+  const bool bond_in_situ = in.bonding != "seating";
+  const bool matrix_first = in.bonding == "matrix_first";
   std::unique_ptr<dem::RockSimulation> sim_ptr;
   if (bond_in_situ) {
     dem::SimulationSettings st;
@@ -590,14 +620,23 @@ int run(Case& c, const RunOptions& options) {
   // Checkpoints: what the run has built so far; a restart loads the checkpoint's states here and
   // restores each registered variable where it is registered (tunnel_checkpoint.hpp).
   ck.set_packing(pk);
-  if (bond_in_situ && ck.phase() > TunnelPhase::installation) {
+  // stress.bonding = "matrix_first": the installation step at which the flat joints went in (-1:
+  // not yet) and the touching pairs they found.
+  std::int64_t matrix_bond_step = -1;
+  std::size_t matrix_touching = 0;
+  ck.track("installation/matrix_bond_step", matrix_bond_step);
+  ck.track("installation/matrix_touching", matrix_touching);
+  if (bond_in_situ && (ck.phase() > TunnelPhase::installation || matrix_bond_step >= 0)) {
     // A restart past the bonding: bonds installed on the rebuilt packing give the batches their
     // settings (gap ratios, default strengths, joint sets) and the new-pair policy, which are not
-    // state; the checkpoint's contacts then replace these (as a specimen restart does).
+    // state; the checkpoint's contacts then replace these (as a specimen restart does). Between
+    // "matrix_first"'s two bondings only the flat joints are in, and new pairs are linear.
     dem::InstallationCounts ic = dem::install_flat_joints(sim, rp.installation);
-    dem::install_smooth_joints(sim, rp.joint_sets, rp.installation.gap_ratio, ic,
-                               rp.installation.smooth_joint_bond_gapped_pairs);
-    dem::use_rock_new_pair_policy(sim);
+    if (ck.phase() > TunnelPhase::installation) {
+      dem::install_smooth_joints(sim, rp.joint_sets, rp.installation.gap_ratio, ic,
+                                 rp.installation.smooth_joint_bond_gapped_pairs);
+      dem::use_rock_new_pair_policy(sim);
+    }
   }
   // stress.layer_contacts = "smooth_joint": the layer contacts of the unbonded packing obey the
   // joint's residual law while it is loaded (a restart in the installation restores the joints
@@ -608,7 +647,9 @@ int run(Case& c, const RunOptions& options) {
   const bool layer_sj = bond_in_situ && in.layered && in.layer_contacts == "smooth_joint";
   std::size_t n_unbonded_layer_joints = 0;
   ck.track("installation/unbonded_layer_joints", n_unbonded_layer_joints);
-  if (layer_sj && ck.phase() == TunnelPhase::installation) {
+  // With "matrix_first" they become unbonded smooth joints when the flat joints go in (p, p).
+  if (layer_sj && ck.phase() == TunnelPhase::installation &&
+      (!matrix_first || matrix_bond_step >= 0)) {
     if (ck.resumed()) {
       auto& sjb = sim.batch<dem::SmoothJointBatch>();
       sjb.joint_sets = rp.joint_sets;
@@ -635,14 +676,26 @@ int run(Case& c, const RunOptions& options) {
     for (PvdSeries* s :
          {&pvd_particles, &pvd_contacts, &pvd_cracks, &pvd_walls, &pvd_grid, &pvd_interface})
       *s = PvdSeries::resume(s->path(), sim.time());
+  const double p_mean = 0.5 * (in.sigma_x + in.sigma_y);
   for (; ck.phase() == TunnelPhase::installation &&
          install_steps < static_cast<std::uint64_t>(in.install_max_steps);
        ++install_steps) {
     if (ck.point())
       return report_interrupted(options);
-    const double f = std::min(1.0, static_cast<double>(install_steps + 1) /
-                                       static_cast<double>(in.install_ramp_steps));
-    servo.set_targets(f * in.sigma_x, f * in.sigma_y);
+    if (matrix_first && matrix_bond_step < 0) { // to (p, p)
+      const double f = std::min(1.0, static_cast<double>(install_steps + 1) /
+                                         static_cast<double>(in.install_ramp_steps));
+      servo.set_targets(f * p_mean, f * p_mean);
+    } else if (matrix_first) { // (p, p) to (σx, σy), the flat joints bonded
+      const double g = std::min(1.0, static_cast<double>(static_cast<std::int64_t>(install_steps) +
+                                                         1 - matrix_bond_step) /
+                                         static_cast<double>(in.install_ramp_steps));
+      servo.set_targets(p_mean + g * (in.sigma_x - p_mean), p_mean + g * (in.sigma_y - p_mean));
+    } else {
+      const double f = std::min(1.0, static_cast<double>(install_steps + 1) /
+                                         static_cast<double>(in.install_ramp_steps));
+      servo.set_targets(f * in.sigma_x, f * in.sigma_y);
+    }
     servo.update();
     dem_step();
     if (!options.quiet && install_steps % 5000 == 0) {
@@ -652,9 +705,40 @@ int run(Case& c, const RunOptions& options) {
                     sim.unbalanced_force_ratio(), log.n_events());
       say(buf);
     }
-    if (f == 1.0 && install_steps % 100 == 0 && servo.max_stress_error() < in.install_tolerance &&
-        sim.unbalanced_force_ratio() < 1e-3)
-      break;
+    const bool ramped = matrix_first && matrix_bond_step >= 0
+                            ? static_cast<std::int64_t>(install_steps) + 1 - matrix_bond_step >=
+                                  in.install_ramp_steps
+                            : static_cast<std::int64_t>(install_steps) + 1 >= in.install_ramp_steps;
+    if (ramped && install_steps % 100 == 0 && servo.max_stress_error() < in.install_tolerance &&
+        sim.unbalanced_force_ratio() < 1e-3) {
+      if (!(matrix_first && matrix_bond_step < 0))
+        break;
+      // "matrix_first": the flat joints at (p, p), the layer pairs left linear.
+      if (in.bond_calm) {
+        auto& q = sim.particles();
+        std::fill(q.vx.begin(), q.vx.end(), 0.0);
+        std::fill(q.vy.begin(), q.vy.end(), 0.0);
+        std::fill(q.omega.begin(), q.omega.end(), 0.0);
+      }
+      const dem::LinearContactForces before = dem::record_linear_contact_forces(sim);
+      const dem::InstallationCounts ic =
+          dem::install_flat_joints(sim, rp.installation, rp.joint_sets);
+      if (in.bond_forces != "zero")
+        dem::inherit_contact_forces(sim, before, false); // no smooth joint yet
+      if (layer_sj) {
+        n_unbonded_layer_joints =
+            dem::install_unbonded_smooth_joints(sim, rp.joint_sets, rp.installation.gap_ratio);
+        say("layer contacts as unbonded smooth joints during the deviator: " +
+            std::to_string(n_unbonded_layer_joints));
+      }
+      matrix_bond_step = static_cast<std::int64_t>(install_steps) + 1;
+      matrix_touching = ic.n_touching;
+      rep.n_flat_joints = ic.n_flat_joints, rep.n_bonded = ic.n_bonded;
+      rep.n_gapped = ic.n_gapped, rep.n_slit = ic.n_slit;
+      say("flat joints installed at the mean in-situ stress " +
+          format_quantity(p_mean, Dim::stress) + ": " + std::to_string(ic.n_flat_joints) +
+          " FJ; the deviator is loaded next");
+    }
   }
   std::uint64_t bond_hold_steps = 0;
   ck.track("bonds/hold_steps", bond_hold_steps);
@@ -685,11 +769,24 @@ int run(Case& c, const RunOptions& options) {
     dem::LinearContactForces before = dem::record_linear_contact_forces(sim);
     const dem::SmoothJointHistory sj_before =
         layer_sj ? dem::record_unbonded_smooth_joints(sim) : dem::SmoothJointHistory{};
-    dem::InstallationCounts ic = dem::install_flat_joints(sim, rp.installation);
+    dem::InstallationCounts ic;
+    if (matrix_first) { // the flat joints went in at (p, p)
+      ic.n_flat_joints = rep.n_flat_joints, ic.n_bonded = rep.n_bonded;
+      ic.n_gapped = rep.n_gapped, ic.n_slit = rep.n_slit;
+      ic.n_touching = matrix_touching;
+    } else {
+      ic = dem::install_flat_joints(sim, rp.installation);
+    }
     dem::install_smooth_joints(sim, rp.joint_sets, rp.installation.gap_ratio, ic,
                                rp.installation.smooth_joint_bond_gapped_pairs);
     dem::use_rock_new_pair_policy(sim);
-    overstressed = dem::count_overstressed_smooth_joints(sim, before);
+    {
+      // The load each joint's pair carried: its linear contact's, or its unbonded joint's.
+      dem::LinearContactForces carried = before;
+      for (const auto& [key, e] : sj_before.by_pair)
+        carried.by_pair[key] = e.contact_frame;
+      overstressed = dem::count_overstressed_smooth_joints(sim, carried);
+    }
     say("smooth joints over their strength with their contact's force: " +
         std::to_string(overstressed.n_tension) + " in tension, " +
         std::to_string(overstressed.n_shear) + " in shear, of " +
@@ -1131,6 +1228,7 @@ int run(Case& c, const RunOptions& options) {
                                         ? in.bond_transfer_steps
                                         : std::int64_t{0})
       .field("bond_step", bond_step)
+      .field("matrix_bond_install_step", matrix_bond_step)
       .field("install_cracks_before_bonding", cracks_before_bonding)
       .field("bond_hold_steps", bond_hold_steps)
       .field("n_flat_joints", rep.n_flat_joints)

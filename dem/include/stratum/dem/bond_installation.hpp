@@ -83,7 +83,13 @@ std::vector<InstallationPair> find_installation_pairs(const ParticleStore& parti
 
 /// Installs flat joints (see the top of this file). The FJ model parameters are those of
 /// sim.batch<FlatJointBatch>().model. Returns the B/G/S counts.
-InstallationCounts install_flat_joints(RockSimulation& sim, const FlatJointInstallation& inst);
+/// Pairs whose centre segment crosses a plane of `leave_joint_pairs` are left as they are (their
+/// linear contact, if any, stays; install_smooth_joints bonds them later, the tunnel's
+/// stress.bonding = "matrix_first"). Their strength and slit draws are still made and they count in
+/// the slit base, so every FJ that is installed is the one install_flat_joints would install
+/// without them; they do not count in the returned B/G/S counts or n_flat_joints.
+InstallationCounts install_flat_joints(RockSimulation& sim, const FlatJointInstallation& inst,
+                                       const std::vector<JointSet>& leave_joint_pairs = {});
 
 /// Installs bonded smooth joints on every pair within gap_ratio·min(R) that crosses a plane of the
 /// sets, replacing FJs; stores the sets in the SJ batch. Adds the SJ counts to `counts` and also
