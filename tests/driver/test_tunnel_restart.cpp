@@ -94,10 +94,8 @@ std::string without_wall_times(const std::string& json) {
       e = json.size();
     const std::string line = json.substr(b, e - b);
     b = e + 1;
-    if (line.find("\"cost_s\"") != std::string::npos)
-      in_cost = line.find('}') == std::string::npos;
-    else if (in_cost)
-      in_cost = line.find('}') == std::string::npos;
+    if (in_cost || line.find("\"cost_s\"") != std::string::npos)
+      in_cost = line.find('}') == std::string::npos; // the cost_s object ends at its '}'
     else if (line.find("wall_s") == std::string::npos)
       out += line + "\n";
   }
