@@ -61,3 +61,28 @@ TEST_CASE("tunnel installation at lambda = 0.5: the layered default breaks ~0 jo
   CHECK(o.cracks > 0.05 * o.smooth_joints);
   CHECK(o.overstressed_shear > 0.05 * o.smooth_joints);
 }
+
+// stress.max_steps caps each servo stage. When the mean stress is not reached within it, the
+// matrix is bonded there all the same (as "in_situ" bonds at its cap) and the deviator stage gets
+// its own cap, so a layered rock never goes on unbonded. The 16 cm scene needs ~4,000 steps to
+// settle at p; a cap of 1,000 stops the first stage early.
+TEST_CASE("tunnel installation: the matrix is bonded when the first stage reaches its step cap") {
+  const auto dir = scratch_dir("tunnel_installation_cap");
+  const RunResult r =
+      run_stratum("run " + std::string(STRATUM_SOURCE_DIR) +
+                  "/cases/tunnel/theta45_lambda0.5.toml --out " + (dir / "out").string() +
+                  " --quiet --set output.vtk=false --set 'dem.min_radius=\"8 cm\"'"
+                  " --set stress.max_steps=1000 --set stress.bond_transfer_steps=500"
+                  " --set solve.equilibrium_max_steps=200 --set solve.final_max_steps=200");
+  INFO(r.output);
+  REQUIRE((r.exit_code == 0 || r.exit_code == 3));
+  const std::string s = read_text(dir / "out" / "summary.json");
+  CHECK(json_number(s, "matrix_bond_install_step") == 1000);
+  // Bonded: about two flat joints per particle (measured 6,349 for 3,333 particles; 6,345 when
+  // the stage settles at step 4,101).
+  CHECK(json_number(s, "n_flat_joints") > json_number(s, "n_particles"));
+  CHECK(json_number(s, "n_smooth_joints") > 1500);
+  // The deviator stage ran after it, capped at 1,000 steps of its own.
+  CHECK(json_number(s, "install_steps") - json_number(s, "bond_hold_steps") > 1000);
+  CHECK(json_number(s, "install_steps") - json_number(s, "bond_hold_steps") <= 2000);
+}

@@ -195,7 +195,10 @@ TunnelInputs read_inputs(Case& c) {
                           "stress.layer_contacts"})
       if (c.has(k))
         c.fail(k, "applies to bonds installed at the in-situ stress (stress.bonding = "
-                  "\"in_situ\"); the seating bonds are installed on the packing at rest");
+                  "\"matrix_first\" or \"in_situ\"); the seating bonds are installed on the "
+                  "packing at rest");
+  // Step cap of each servo stage (with "matrix_first": to the mean stress, then the deviator) and
+  // of the hold after the bonding.
   in.install_max_steps = c.integer("stress.max_steps", 40000, 1, 100'000'000);
   if (in.bonding != "seating" && in.bond_forces == "transfer" &&
       !(in.bond_transfer_steps < in.install_max_steps))
@@ -677,8 +680,12 @@ int run(Case& c, const RunOptions& options) {
          {&pvd_particles, &pvd_contacts, &pvd_cracks, &pvd_walls, &pvd_grid, &pvd_interface})
       *s = PvdSeries::resume(s->path(), sim.time());
   const double p_mean = 0.5 * (in.sigma_x + in.sigma_y);
-  for (; ck.phase() == TunnelPhase::installation &&
-         install_steps < static_cast<std::uint64_t>(in.install_max_steps);
+  // stress.max_steps caps each servo stage ("matrix_first" has two).
+  auto install_limit = [&] {
+    return static_cast<std::uint64_t>(in.install_max_steps +
+                                      std::max<std::int64_t>(matrix_bond_step, 0));
+  };
+  for (; ck.phase() == TunnelPhase::installation && install_steps < install_limit();
        ++install_steps) {
     if (ck.point())
       return report_interrupted(options);
@@ -709,11 +716,17 @@ int run(Case& c, const RunOptions& options) {
                             ? static_cast<std::int64_t>(install_steps) + 1 - matrix_bond_step >=
                                   in.install_ramp_steps
                             : static_cast<std::int64_t>(install_steps) + 1 >= in.install_ramp_steps;
-    if (ramped && install_steps % 100 == 0 && servo.max_stress_error() < in.install_tolerance &&
-        sim.unbalanced_force_ratio() < 1e-3) {
-      if (!(matrix_first && matrix_bond_step < 0))
+    const bool settled = ramped && install_steps % 100 == 0 &&
+                         servo.max_stress_error() < in.install_tolerance &&
+                         sim.unbalanced_force_ratio() < 1e-3;
+    const bool first_stage = matrix_first && matrix_bond_step < 0;
+    // The first stage ends settled or at its step cap (as "in_situ" bonds at its cap): the
+    // matrix is bonded either way (install_stress_error reports the servo's final error).
+    if (settled || (first_stage && install_steps + 1 >= install_limit())) {
+      if (!first_stage)
         break;
-      // "matrix_first": the flat joints at (p, p), the layer pairs left linear.
+      // "matrix_first": the flat joints at (p, p); the layer pairs are left out (linear contacts,
+      // or unbonded smooth joints with stress.layer_contacts = "smooth_joint").
       if (in.bond_calm) {
         auto& q = sim.particles();
         std::fill(q.vx.begin(), q.vx.end(), 0.0);
