@@ -23,7 +23,14 @@ def library_moduli():
     """E_c [GPa] of each rock of cases/rocks.toml (the moduli note compares E0/E_c with the paper's)."""
     import tomllib
     lib = tomllib.loads((Path(__file__).resolve().parent.parent / "cases" / "rocks.toml").read_text())
-    return {r: float(str(t["flat_joint"]["effective_modulus"]).split()[0])
+    to_gpa = {"GPa": 1.0, "MPa": 1e-3, "Pa": 1e-9}
+
+    def gpa(v):  # "46 GPa", or an SI number [Pa] (case files take both)
+        if not isinstance(v, str):
+            return float(v) * 1e-9
+        x, unit = v.split()
+        return float(x) * to_gpa[unit]
+    return {r: gpa(t["flat_joint"]["effective_modulus"])
             for r, t in lib.items() if isinstance(t, dict) and "flat_joint" in t}
 
 

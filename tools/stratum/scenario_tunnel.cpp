@@ -624,11 +624,12 @@ int run(Case& c, const RunOptions& options) {
   // restores each registered variable where it is registered (tunnel_checkpoint.hpp).
   ck.set_packing(pk);
   // stress.bonding = "matrix_first": the installation step at which the flat joints went in (-1:
-  // not yet) and the touching pairs they found.
+  // not yet). The touching pairs when the flat joints went in (at the in-situ stress, or with
+  // "matrix_first" at the mean stress).
   std::int64_t matrix_bond_step = -1;
-  std::size_t matrix_touching = 0;
   ck.track("installation/matrix_bond_step", matrix_bond_step);
-  ck.track("installation/matrix_touching", matrix_touching);
+  std::size_t n_touching_at_bonding = 0;
+  ck.track("bonds/n_touching", n_touching_at_bonding);
   if (bond_in_situ && (ck.phase() > TunnelPhase::installation || matrix_bond_step >= 0)) {
     // A restart past the bonding: bonds installed on the rebuilt packing give the batches their
     // settings (gap ratios, default strengths, joint sets) and the new-pair policy, which are not
@@ -680,6 +681,24 @@ int run(Case& c, const RunOptions& options) {
          {&pvd_particles, &pvd_contacts, &pvd_cracks, &pvd_walls, &pvd_grid, &pvd_interface})
       *s = PvdSeries::resume(s->path(), sim.time());
   const double p_mean = 0.5 * (in.sigma_x + in.sigma_y);
+  // stress.bond_calm: the bonds join particles at rest (the box packing's rattlers moved at up to
+  // 0.4 m/s).
+  auto calm_for_bonding = [&] {
+    if (!in.bond_calm)
+      return;
+    auto& q = sim.particles();
+    std::fill(q.vx.begin(), q.vx.end(), 0.0);
+    std::fill(q.vy.begin(), q.vy.end(), 0.0);
+    std::fill(q.omega.begin(), q.omega.end(), 0.0);
+  };
+  // The bond counts of the summary (and the checkpoint) after a bonding.
+  auto record_counts = [&](const dem::InstallationCounts& ic) {
+    n_touching_at_bonding = ic.n_touching;
+    rep.n_flat_joints = ic.n_flat_joints, rep.n_bonded = ic.n_bonded;
+    rep.n_gapped = ic.n_gapped, rep.n_slit = ic.n_slit;
+    rep.n_smooth_joints = ic.n_smooth_joints;
+    rep.n_smooth_joints_gapped = ic.n_smooth_joints_gapped;
+  };
   // stress.max_steps caps each servo stage ("matrix_first" has two).
   auto install_limit = [&] {
     return static_cast<std::uint64_t>(in.install_max_steps +
@@ -689,20 +708,17 @@ int run(Case& c, const RunOptions& options) {
        ++install_steps) {
     if (ck.point())
       return report_interrupted(options);
-    if (matrix_first && matrix_bond_step < 0) { // to (p, p)
-      const double f = std::min(1.0, static_cast<double>(install_steps + 1) /
-                                         static_cast<double>(in.install_ramp_steps));
-      servo.set_targets(f * p_mean, f * p_mean);
-    } else if (matrix_first) { // (p, p) to (σx, σy), the flat joints bonded
-      const double g = std::min(1.0, static_cast<double>(static_cast<std::int64_t>(install_steps) +
-                                                         1 - matrix_bond_step) /
-                                         static_cast<double>(in.install_ramp_steps));
-      servo.set_targets(p_mean + g * (in.sigma_x - p_mean), p_mean + g * (in.sigma_y - p_mean));
-    } else {
-      const double f = std::min(1.0, static_cast<double>(install_steps + 1) /
-                                         static_cast<double>(in.install_ramp_steps));
-      servo.set_targets(f * in.sigma_x, f * in.sigma_y);
-    }
+    // The stage's ramp: from 0 to (σx, σy) ("in_situ", "seating"); with "matrix_first" from 0 to
+    // (p, p), then, the flat joints bonded, from (p, p) to (σx, σy).
+    const bool first_stage = matrix_first && matrix_bond_step < 0;
+    const bool deviator_stage = matrix_first && matrix_bond_step >= 0;
+    const std::int64_t stage_steps =
+        static_cast<std::int64_t>(install_steps) + 1 - (deviator_stage ? matrix_bond_step : 0);
+    const double from = deviator_stage ? p_mean : 0.0;
+    const double to_x = first_stage ? p_mean : in.sigma_x, to_y = first_stage ? p_mean : in.sigma_y;
+    const double f = std::min(1.0, static_cast<double>(stage_steps) /
+                                       static_cast<double>(in.install_ramp_steps));
+    servo.set_targets(from + f * (to_x - from), from + f * (to_y - from));
     servo.update();
     dem_step();
     if (!options.quiet && install_steps % 5000 == 0) {
@@ -712,14 +728,9 @@ int run(Case& c, const RunOptions& options) {
                     sim.unbalanced_force_ratio(), log.n_events());
       say(buf);
     }
-    const bool ramped = matrix_first && matrix_bond_step >= 0
-                            ? static_cast<std::int64_t>(install_steps) + 1 - matrix_bond_step >=
-                                  in.install_ramp_steps
-                            : static_cast<std::int64_t>(install_steps) + 1 >= in.install_ramp_steps;
-    const bool settled = ramped && install_steps % 100 == 0 &&
+    const bool settled = stage_steps >= in.install_ramp_steps && install_steps % 100 == 0 &&
                          servo.max_stress_error() < in.install_tolerance &&
                          sim.unbalanced_force_ratio() < 1e-3;
-    const bool first_stage = matrix_first && matrix_bond_step < 0;
     // The first stage ends settled or at its step cap (as "in_situ" bonds at its cap): the
     // matrix is bonded either way (install_stress_error reports the servo's final error).
     if (settled || (first_stage && install_steps + 1 >= install_limit())) {
@@ -727,12 +738,7 @@ int run(Case& c, const RunOptions& options) {
         break;
       // "matrix_first": the flat joints at (p, p); the layer pairs are left out (linear contacts,
       // or unbonded smooth joints with stress.layer_contacts = "smooth_joint").
-      if (in.bond_calm) {
-        auto& q = sim.particles();
-        std::fill(q.vx.begin(), q.vx.end(), 0.0);
-        std::fill(q.vy.begin(), q.vy.end(), 0.0);
-        std::fill(q.omega.begin(), q.omega.end(), 0.0);
-      }
+      calm_for_bonding();
       const dem::LinearContactForces before = dem::record_linear_contact_forces(sim);
       const dem::InstallationCounts ic =
           dem::install_flat_joints(sim, rp.installation, rp.joint_sets);
@@ -745,9 +751,7 @@ int run(Case& c, const RunOptions& options) {
             std::to_string(n_unbonded_layer_joints));
       }
       matrix_bond_step = static_cast<std::int64_t>(install_steps) + 1;
-      matrix_touching = ic.n_touching;
-      rep.n_flat_joints = ic.n_flat_joints, rep.n_bonded = ic.n_bonded;
-      rep.n_gapped = ic.n_gapped, rep.n_slit = ic.n_slit;
+      record_counts(ic);
       say("flat joints installed at the mean in-situ stress " +
           format_quantity(p_mean, Dim::stress) + ": " + std::to_string(ic.n_flat_joints) +
           " FJ; the deviator is loaded next");
@@ -761,8 +765,6 @@ int run(Case& c, const RunOptions& options) {
   std::size_t cracks_before_bonding = log.n_events();
   ck.track("bonds/step", bond_step);
   ck.track("bonds/cracks_before", cracks_before_bonding);
-  std::size_t n_touching_at_bonding = 0;
-  ck.track("bonds/n_touching", n_touching_at_bonding);
   // The joints that would be over their strength with the force of the contact they replace
   // (dem::count_overstressed_smooth_joints; docs/tunnel_validation.md §8.2).
   dem::OverstressedJoints overstressed;
@@ -773,12 +775,7 @@ int run(Case& c, const RunOptions& options) {
   ck.track("bonds/released_fy", released_fy);
   ck.track("bonds/released_m", released_m);
   if (bond_in_situ && ck.phase() == TunnelPhase::installation) {
-    if (in.bond_calm) { // the bonds join particles at rest (rattlers move at up to 0.4 m/s)
-      auto& q = sim.particles();
-      std::fill(q.vx.begin(), q.vx.end(), 0.0);
-      std::fill(q.vy.begin(), q.vy.end(), 0.0);
-      std::fill(q.omega.begin(), q.omega.end(), 0.0);
-    }
+    calm_for_bonding();
     dem::LinearContactForces before = dem::record_linear_contact_forces(sim);
     const dem::SmoothJointHistory sj_before =
         layer_sj ? dem::record_unbonded_smooth_joints(sim) : dem::SmoothJointHistory{};
@@ -786,7 +783,7 @@ int run(Case& c, const RunOptions& options) {
     if (matrix_first) { // the flat joints went in at (p, p)
       ic.n_flat_joints = rep.n_flat_joints, ic.n_bonded = rep.n_bonded;
       ic.n_gapped = rep.n_gapped, ic.n_slit = rep.n_slit;
-      ic.n_touching = matrix_touching;
+      ic.n_touching = n_touching_at_bonding;
     } else {
       ic = dem::install_flat_joints(sim, rp.installation);
     }
@@ -822,11 +819,7 @@ int run(Case& c, const RunOptions& options) {
     overstressed_saved = {static_cast<std::int64_t>(overstressed.n_loaded),
                           static_cast<std::int64_t>(overstressed.n_tension),
                           static_cast<std::int64_t>(overstressed.n_shear)};
-    n_touching_at_bonding = ic.n_touching;
-    rep.n_flat_joints = ic.n_flat_joints, rep.n_bonded = ic.n_bonded;
-    rep.n_gapped = ic.n_gapped, rep.n_slit = ic.n_slit;
-    rep.n_smooth_joints = ic.n_smooth_joints;
-    rep.n_smooth_joints_gapped = ic.n_smooth_joints_gapped;
+    record_counts(ic);
     say("bonds installed at the in-situ stress: " + std::to_string(rep.n_flat_joints) + " FJ, " +
         std::to_string(rep.n_smooth_joints) + " SJ");
   }
